@@ -1,0 +1,1 @@
+//! The MATLAB-compatible fuzzy inference engine.

@@ -1,0 +1,10 @@
+//! fuzzymoor: a drop-in ANSYS AQWA `USER_FORCE` plugin that holds a berthed ship with fuzzy-controlled
+//! active mooring platforms, and a MATLAB-exact `.fis` fuzzy inference engine.
+//!
+//! * [`fis`] — the fuzzy engine (reader, writer, membership functions, evaluator). Knows nothing
+//!   of ships or AQWA.
+//! * [`mooring`] — the active mooring system: controller, platform mechanism, forces. Safe Rust.
+//! * `abi` — the only `unsafe` code: the exported `USER_FORCE` symbol.
+
+pub mod fis;
+pub mod mooring;

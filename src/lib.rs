@@ -6,5 +6,6 @@
 //! * [`mooring`] — the active mooring system: controller, platform mechanism, forces. Safe Rust.
 //! * `abi` — the only `unsafe` code: the exported `USER_FORCE` symbol.
 
+mod abi;
 pub mod fis;
 pub mod mooring;

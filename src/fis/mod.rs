@@ -1,1 +1,344 @@
-//! The MATLAB-compatible fuzzy inference engine.
+//! The MATLAB-compatible fuzzy inference engine: reads MATLAB `.fis` files unchanged and
+//! evaluates them exactly as MATLAB's `evalfis` (spec `../shared/specs/fis-format.md` §1 format,
+//! §2.1 algorithm). Knows nothing of ships or AQWA.
+//!
+//! * [`Fis`] — a validated model: [`Fis::parse`] / [`Fis::read`] (reader, `reader.rs`),
+//!   [`Fis::to_fis_string`] (writer in MATLAB `writefis` layout, `writer.rs`), introspection.
+//! * [`Evaluator`] — owns everything it needs (`'static + Send`), precomputes the output-MF
+//!   samples on the output grid, and evaluates without heap allocation (`eval.rs`).
+//! * [`MfKind`] — the closed set of membership functions (`mf.rs`).
+//! * [`CustomFunctions`] — Rust stand-ins for custom MATLAB functions (`custom.rs`).
+//! * [`expr`] — the numeric-expression grammar accepted in numeric fields.
+//! * [`FisError`] / [`EvalError`] — typed errors with file, line and cause (`error.rs`).
+//!
+//! ```
+//! use user_force64::fis::{Evaluator, Fis};
+//! let text = "[System]\nName='t'\nType='mamdani'\nNumInputs=1\nNumOutputs=1\nNumRules=2\n\
+//!     AndMethod='min'\nOrMethod='max'\nImpMethod='min'\nAggMethod='max'\nDefuzzMethod='centroid'\n\n\
+//!     [Input1]\nName='x'\nRange=[0 10]\nNumMFs=2\nMF1='lo':'trimf',[-10 0 10]\nMF2='hi':'trimf',[0 10 20]\n\n\
+//!     [Output1]\nName='y'\nRange=[0 1]\nNumMFs=2\nMF1='lo':'trimf',[-1 0 1]\nMF2='hi':'trimf',[0 1 2]\n\n\
+//!     [Rules]\n1, 1 (1) : 1\n2, 2 (1) : 1\n";
+//! let fis = Fis::parse(text, "t.fis").unwrap();
+//! let mut ev = Evaluator::new(&fis);
+//! let mut y = [0.0];
+//! let diag = ev.eval(&[5.0], &mut y).unwrap();
+//! assert!(diag.is_clean());
+//! assert!((y[0] - 0.5).abs() < 1e-12); // symmetric
+//! ```
+
+use std::fmt;
+use std::path::Path;
+
+pub mod custom;
+pub mod error;
+mod eval;
+pub mod expr;
+pub mod mf;
+mod reader;
+mod writer;
+
+pub use custom::{CustomFn, CustomFunctions, DefuzzFn, ImpFn, MfFn, ReduceFn};
+pub use error::{EvalError, FisError, FisErrorKind};
+pub use eval::{DiagnosticAction, DiagnosticPolicy, Diagnostics, EvalOptions, Evaluator};
+pub use mf::{MembershipFunction, MfKind};
+
+/// Inference type of a FIS.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FisType {
+    /// Mamdani: fuzzy output sets sampled on the output grid, then defuzzified.
+    Mamdani,
+    /// Sugeno (Takagi–Sugeno–Kang): constant/linear rule outputs, weighted average or sum.
+    Sugeno,
+}
+
+impl fmt::Display for FisType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            FisType::Mamdani => "mamdani",
+            FisType::Sugeno => "sugeno",
+        })
+    }
+}
+
+/// How a rule combines its antecedents.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Connection {
+    /// Connection `1`: AndMethod.
+    And,
+    /// Connection `2`: OrMethod.
+    Or,
+}
+
+/// AND method (`AndMethod`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum AndMethod {
+    /// `min` (fis.c `x < y ? x : y`).
+    Min,
+    /// `prod`.
+    Prod,
+    /// A registered custom function.
+    Custom(CustomFn<ReduceFn>),
+}
+
+/// OR method (`OrMethod`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum OrMethod {
+    /// `max` (fis.c `x > y ? x : y`).
+    Max,
+    /// `probor`: `a + b - a*b`.
+    Probor,
+    /// A registered custom function.
+    Custom(CustomFn<ReduceFn>),
+}
+
+/// Implication method (`ImpMethod`; ignored for Sugeno, as MATLAB does).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ImpMethod {
+    /// `min`.
+    Min,
+    /// `prod`.
+    Prod,
+    /// A custom function (unregistered only in Sugeno files, where it is ignored).
+    Custom(CustomFn<ImpFn>),
+}
+
+/// Aggregation method (`AggMethod`; ignored for Sugeno, as MATLAB does).
+#[derive(Debug, Clone, PartialEq)]
+pub enum AggMethod {
+    /// `max`.
+    Max,
+    /// `probor`.
+    Probor,
+    /// `sum` (may exceed 1).
+    Sum,
+    /// A custom function (unregistered only in Sugeno files, where it is ignored).
+    Custom(CustomFn<ReduceFn>),
+}
+
+/// Defuzzification method (`DefuzzMethod`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum DefuzzMethod {
+    /// Mamdani `centroid`: Σμx/Σμ.
+    Centroid,
+    /// Mamdani `bisector`: first grid x where the running sum reaches half the total.
+    Bisector,
+    /// Mamdani `mom`: mean of the maximisers.
+    Mom,
+    /// Mamdani `som`: maximiser with the smallest |x|.
+    Som,
+    /// Mamdani `lom`: maximiser with the largest |x|.
+    Lom,
+    /// Sugeno `wtaver`: Σ w z / Σ w (all rules in the denominator).
+    Wtaver,
+    /// Sugeno `wtsum`: Σ w z.
+    Wtsum,
+    /// A registered custom (Mamdani) defuzzifier.
+    Custom(CustomFn<DefuzzFn>),
+}
+
+macro_rules! method_display {
+    ($t:ty { $($v:ident => $s:literal),* }) => {
+        impl fmt::Display for $t {
+            /// The MATLAB name of the method.
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                match self {
+                    $(Self::$v => f.write_str($s),)*
+                    Self::Custom(c) => f.write_str(c.name()),
+                }
+            }
+        }
+    };
+}
+method_display!(AndMethod { Min => "min", Prod => "prod" });
+method_display!(OrMethod { Max => "max", Probor => "probor" });
+method_display!(ImpMethod { Min => "min", Prod => "prod" });
+method_display!(AggMethod { Max => "max", Probor => "probor", Sum => "sum" });
+method_display!(DefuzzMethod {
+    Centroid => "centroid", Bisector => "bisector", Mom => "mom", Som => "som", Lom => "lom",
+    Wtaver => "wtaver", Wtsum => "wtsum"
+});
+
+/// An input or output variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    /// Name as written in the file.
+    pub name: String,
+    /// `[lo, hi]` in the variable's own unit. Input ranges only drive the out-of-range
+    /// diagnostic; output ranges define the Mamdani grid and the midpoint fallback.
+    pub range: [f64; 2],
+    /// Membership functions, referenced by rules with 1-based indices.
+    pub mfs: Vec<MembershipFunction>,
+}
+
+/// A rule (MATLAB indexed form `a1 .. aN, c1 .. cM (w) : conn`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rule {
+    /// Per input: MF index (1-based), negative = NOT, 0 = don't care.
+    pub antecedent: Vec<i32>,
+    /// Per output: MF index (1-based), negative = NOT (Mamdani only), 0 = no consequent.
+    pub consequent: Vec<i32>,
+    /// Rule weight in [0, 1]; multiplies the firing strength.
+    pub weight: f64,
+    /// AND (1) or OR (2).
+    pub connection: Connection,
+}
+
+/// A validated fuzzy inference system (type-1, Mamdani or Sugeno).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fis {
+    pub(crate) name: String,
+    pub(crate) fis_type: FisType,
+    pub(crate) and_method: AndMethod,
+    pub(crate) or_method: OrMethod,
+    pub(crate) imp_method: ImpMethod,
+    pub(crate) agg_method: AggMethod,
+    pub(crate) defuzz_method: DefuzzMethod,
+    pub(crate) inputs: Vec<Variable>,
+    pub(crate) outputs: Vec<Variable>,
+    pub(crate) rules: Vec<Rule>,
+}
+
+impl Fis {
+    /// Parses `.fis` text; `origin` names the source in error messages (e.g. `"fis/active.fis"`).
+    /// Custom function names are errors (see [`Fis::parse_with`]).
+    pub fn parse(text: &str, origin: &str) -> Result<Fis, FisError> {
+        reader::parse(text, origin, &CustomFunctions::new())
+    }
+    /// Parses `.fis` text, resolving custom function names in `custom`.
+    pub fn parse_with(text: &str, origin: &str, custom: &CustomFunctions) -> Result<Fis, FisError> {
+        reader::parse(text, origin, custom)
+    }
+    /// Reads a `.fis` file (bytes; non-UTF-8 or binary content is an error).
+    pub fn read(path: impl AsRef<Path>) -> Result<Fis, FisError> {
+        Self::read_with(path, &CustomFunctions::new())
+    }
+    /// Reads a `.fis` file, resolving custom function names in `custom`.
+    pub fn read_with(path: impl AsRef<Path>, custom: &CustomFunctions) -> Result<Fis, FisError> {
+        let path = path.as_ref();
+        let origin = path.display().to_string();
+        let bytes = std::fs::read(path)
+            .map_err(|e| FisError::new(&origin, None, FisErrorKind::Io(e.to_string())))?;
+        reader::parse_bytes(&bytes, &origin, custom)
+    }
+    /// Parses raw bytes (as read from a file): rejects binary and non-UTF-8 content with a
+    /// typed error instead of panicking.
+    pub fn parse_bytes(bytes: &[u8], origin: &str, custom: &CustomFunctions) -> Result<Fis, FisError> {
+        reader::parse_bytes(bytes, origin, custom)
+    }
+    /// The model in MATLAB `writefis` layout (`Version=2.0`), numbers in the shortest form that
+    /// reads back bit-identical.
+    pub fn to_fis_string(&self) -> String {
+        writer::write(self)
+    }
+    /// The `Name` of the system.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Mamdani or Sugeno.
+    pub fn fis_type(&self) -> FisType {
+        self.fis_type
+    }
+    /// Input variables in FIS order.
+    pub fn inputs(&self) -> &[Variable] {
+        &self.inputs
+    }
+    /// Output variables in FIS order.
+    pub fn outputs(&self) -> &[Variable] {
+        &self.outputs
+    }
+    /// Rules in file order.
+    pub fn rules(&self) -> &[Rule] {
+        &self.rules
+    }
+    /// Number of inputs.
+    pub fn num_inputs(&self) -> usize {
+        self.inputs.len()
+    }
+    /// Number of outputs.
+    pub fn num_outputs(&self) -> usize {
+        self.outputs.len()
+    }
+    /// AND method.
+    pub fn and_method(&self) -> &AndMethod {
+        &self.and_method
+    }
+    /// OR method.
+    pub fn or_method(&self) -> &OrMethod {
+        &self.or_method
+    }
+    /// Implication method as written (ignored for Sugeno).
+    pub fn imp_method(&self) -> &ImpMethod {
+        &self.imp_method
+    }
+    /// Aggregation method as written (ignored for Sugeno).
+    pub fn agg_method(&self) -> &AggMethod {
+        &self.agg_method
+    }
+    /// Defuzzification method.
+    pub fn defuzz_method(&self) -> &DefuzzMethod {
+        &self.defuzz_method
+    }
+    /// Membership degree of MF `mf` (0-based) of input `input` (0-based) at `x` — for plotting
+    /// (`plotmf`). `None` if an index is out of range.
+    pub fn input_mf_value(&self, input: usize, mf: usize, x: f64) -> Option<f64> {
+        Some(self.inputs.get(input)?.mfs.get(mf)?.kind.eval(x))
+    }
+    /// Membership degree of MF `mf` (0-based) of output `output` at `x` (Mamdani outputs;
+    /// NaN for Sugeno constant/linear outputs). `None` if an index is out of range.
+    pub fn output_mf_value(&self, output: usize, mf: usize, x: f64) -> Option<f64> {
+        Some(self.outputs.get(output)?.mfs.get(mf)?.kind.eval(x))
+    }
+    /// A human-readable summary (what `fis check` prints): type, inputs with ranges and MF
+    /// counts, outputs, rule count, methods.
+    pub fn summary(&self) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::new();
+        let _ = writeln!(s, "Name:    {}", self.name);
+        let _ = writeln!(s, "Type:    {}", self.fis_type);
+        let sugeno = self.fis_type == FisType::Sugeno;
+        let _ = writeln!(
+            s,
+            "Methods: and={} or={} imp={}{} agg={}{} defuzz={}",
+            self.and_method,
+            self.or_method,
+            self.imp_method,
+            if sugeno { " (ignored)" } else { "" },
+            self.agg_method,
+            if sugeno { " (ignored)" } else { "" },
+            self.defuzz_method
+        );
+        for (label, vars) in [("Input", &self.inputs), ("Output", &self.outputs)] {
+            for (i, v) in vars.iter().enumerate() {
+                let _ = writeln!(
+                    s,
+                    "{label} {}: '{}' range [{} {}], {} MFs",
+                    i + 1,
+                    v.name,
+                    v.range[0],
+                    v.range[1],
+                    v.mfs.len()
+                );
+                for (k, m) in v.mfs.iter().enumerate() {
+                    let p: Vec<String> = m.kind.params().iter().map(|x| x.to_string()).collect();
+                    let _ = writeln!(
+                        s,
+                        "    MF{} '{}': {} [{}]",
+                        k + 1,
+                        m.name,
+                        m.kind.type_name(),
+                        p.join(" ")
+                    );
+                }
+            }
+        }
+        let _ = writeln!(s, "Rules:   {}", self.rules.len());
+        s
+    }
+}
+
+impl fmt::Display for Fis {
+    /// Same as [`Fis::summary`].
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.summary())
+    }
+}

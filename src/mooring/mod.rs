@@ -1,1 +1,545 @@
-//! The active mooring system.
+//! The active mooring system: configuration, platform mechanism, fuzzy coefficient controller,
+//! forces and logs. Safe Rust with no knowledge of the ABI; `USER_FORCE` (module `abi`) is a
+//! thin shim over [`Plugin`].
+//!
+//! Life cycle (AQWA's MODE 0 / 1 / 99): [`Plugin::init`] loads and validates everything and
+//! pre-sizes every buffer; [`Plugin::step`] computes forces and commits controller memory only
+//! on STAGE 1 (the stage rule, see [`Stage`]); [`Plugin::finish`] flushes the logs.
+
+pub mod config;
+pub mod controller;
+pub mod error;
+pub mod fis_controller;
+pub mod log;
+pub mod math;
+pub mod platform;
+
+use config::{ConfigSearch, ControllerMode, LoadedConfig, PANIC_SELF_TEST};
+use controller::{CoefficientController, ConstantController};
+use error::PluginError;
+use log::{RawCall, RunLog};
+use math::{BodyState, Real};
+use platform::{AlarmLevel, EvalSettings, Platform, PlatformResult, PlatformState, Quantity};
+
+/// Largest NSTRUC accepted (guards against garbage pointers; AQWA models have a few dozen
+/// structures at most).
+pub const MAX_STRUCTURES: usize = 100;
+
+/// AQWA's integration stage at MODE 1 (spec aqwa-user-force.md §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// STAGE 1: the corrected state at TIME. Commits controller memory.
+    Predictor,
+    /// STAGE 2: the predicted state at TIME + TIMESTEP (TIME unchanged). Commits nothing.
+    Corrector,
+}
+
+/// Inputs of MODE 0 (all converted to f64; arrays column-major as AQWA sends them).
+#[derive(Debug, Clone, Copy)]
+pub struct InitInput<'a> {
+    /// TIME (s).
+    pub time: Real,
+    /// TIMESTEP (s).
+    pub timestep: Real,
+    /// POSITION, 6·NSTRUC: X, Y, Z (m, FRA) and RX, RY, RZ (rad) per structure.
+    pub position: &'a [Real],
+    /// VELOCITY, 6·NSTRUC (m/s, rad/s, FRA).
+    pub velocity: &'a [Real],
+    /// COG, 3·NSTRUC (m, definition coordinates).
+    pub cog: &'a [Real],
+    /// I_CONTROL (IUFC).
+    pub i_control: &'a [i32; 100],
+    /// R_CONTROL (RUFC).
+    pub r_control: &'a [Real; 100],
+}
+
+impl InitInput<'_> {
+    /// NSTRUC.
+    #[must_use]
+    pub fn nstruc(&self) -> usize {
+        self.cog.len() / 3
+    }
+}
+
+/// Inputs of one MODE 1 call.
+#[derive(Debug, Clone, Copy)]
+pub struct StepInput<'a> {
+    /// TIME (s); at STAGE 2 the state belongs to TIME + TIMESTEP.
+    pub time: Real,
+    /// TIMESTEP (s).
+    pub timestep: Real,
+    /// STAGE.
+    pub stage: Stage,
+    /// POSITION, 6·NSTRUC.
+    pub position: &'a [Real],
+    /// VELOCITY, 6·NSTRUC.
+    pub velocity: &'a [Real],
+    /// COG, 3·NSTRUC.
+    pub cog: &'a [Real],
+}
+
+/// Outputs of one call, fully overwritten: FORCE 6·NSTRUC (N, N·m at the COG, FRA) and
+/// ADDMASS 36·NSTRUC (column-major 6×6 per structure).
+#[derive(Debug)]
+pub struct StepOutput<'a> {
+    /// FORCE.
+    pub force: &'a mut [Real],
+    /// ADDMASS.
+    pub addmass: &'a mut [Real],
+}
+
+/// What the last [`Plugin::step`] did with controller memory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepKind {
+    /// A new STAGE 1 time: memory moved forward, a log row may have been written.
+    NewStep,
+    /// A STAGE 1 at the same (or an earlier) TIME: recomputed from the memory before the last
+    /// step; no new log row or events.
+    Reevaluation,
+    /// STAGE 2: trial only.
+    Trial,
+}
+
+/// The mooring plugin: everything between MODE 0 and MODE 99.
+pub struct Plugin {
+    config: LoadedConfig,
+    settings: EvalSettings,
+    nstruc: usize,
+    platforms: Vec<Platform>,
+    controllers: Vec<Box<dyn CoefficientController>>,
+    committed: Vec<PlatformState>,
+    previous: Vec<PlatformState>,
+    trial: Vec<PlatformState>,
+    results: Vec<PlatformResult>,
+    alarm_rows: Vec<[AlarmLevel; 3]>,
+    bodies: Vec<BodyState>,
+    start_time: Real,
+    last_commit: Option<(u64, Real)>,
+    log: RunLog,
+    panic_self_test: bool,
+    last_kind: StepKind,
+}
+
+impl std::fmt::Debug for Plugin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Plugin")
+            .field("config", &self.config.path)
+            .field("nstruc", &self.nstruc)
+            .field("platforms", &self.platforms.len())
+            .field("last_commit", &self.last_commit)
+            .finish_non_exhaustive()
+    }
+}
+
+fn body_at(position: &[Real], velocity: &[Real], cog: &[Real], s: usize) -> BodyState {
+    let p: &[Real; 6] = position[6 * s..6 * s + 6].try_into().unwrap_or(&[0.0; 6]);
+    let v: &[Real; 6] = velocity[6 * s..6 * s + 6].try_into().unwrap_or(&[0.0; 6]);
+    let c: &[Real; 3] = cog[3 * s..3 * s + 3].try_into().unwrap_or(&[0.0; 3]);
+    BodyState::new(p, v, c)
+}
+
+impl Plugin {
+    /// MODE 0: finds the configuration (see [`config`]), then [`Plugin::with_config`].
+    ///
+    /// # Errors
+    /// Any configuration, FIS or log error.
+    pub fn init(input: &InitInput<'_>, search: &ConfigSearch) -> Result<Self, PluginError> {
+        let loaded = search.load()?;
+        Self::with_config(input, loaded)
+    }
+
+    /// MODE 0 with a given configuration: applies IUFC/RUFC overrides, validates against
+    /// NSTRUC and COG, loads the FIS, opens the logs, captures the balance pose.
+    ///
+    /// # Errors
+    /// Any configuration, FIS or log error.
+    pub fn with_config(
+        input: &InitInput<'_>,
+        mut loaded: LoadedConfig,
+    ) -> Result<Self, PluginError> {
+        let nstruc = input.nstruc();
+        let unused = loaded
+            .config
+            .apply_overrides(input.i_control, input.r_control)?;
+        loaded.config.validate(&loaded.path)?;
+        let cfg = &loaded.config;
+        for (i, p) in cfg.platforms.iter().enumerate() {
+            let s = usize::try_from(p.structure).unwrap_or(usize::MAX);
+            if s == 0 || s > nstruc {
+                return Err(PluginError::StructureOutOfRange {
+                    path: loaded.path.clone(),
+                    platform: format!("platforms[{i}] '{}'", p.name),
+                    structure: p.structure,
+                    nstruc,
+                });
+            }
+        }
+        let mut platforms = Vec::with_capacity(cfg.platforms.len());
+        let mut committed = Vec::with_capacity(cfg.platforms.len());
+        for (i, pc) in cfg.platforms.iter().enumerate() {
+            let s = usize::try_from(pc.structure - 1).unwrap_or(0);
+            let body = body_at(input.position, input.velocity, input.cog, s);
+            // A pad tens of kilometres from the COG means wrong units or the wrong structure.
+            let lever = (body.point(&math::Vec3::new(
+                pc.pad_centre[0],
+                pc.pad_centre[1],
+                pc.pad_centre[2],
+            )) - body.position)
+                .norm();
+            if lever > 1.0e3 {
+                return Err(PluginError::ConfigInvalid {
+                    path: loaded.path.clone(),
+                    key: format!("platforms[{i}].pad_centre"),
+                    message: format!(
+                        "pad is {lever:.1} m from the COG of structure {}: wrong structure or units?",
+                        s + 1
+                    ),
+                });
+            }
+            let (p, st) = Platform::new(pc, &body, input.time);
+            platforms.push(p);
+            committed.push(st);
+        }
+        let mut controllers: Vec<Box<dyn CoefficientController>> = Vec::new();
+        let fis_path = loaded.resolve(&cfg.controller.fis);
+        for _ in &platforms {
+            controllers.push(match cfg.controller.mode {
+                ControllerMode::Constant => Box::new(ConstantController {
+                    damp: cfg.controller.damp_level,
+                    resilience: cfg.controller.resilience_level,
+                }),
+                ControllerMode::Fis => Box::new(fis_controller::FisController::load(
+                    &fis_path,
+                    &cfg.controller,
+                )?),
+            });
+        }
+        let mut log = RunLog::open(
+            &loaded.resolve(&cfg.log.dir),
+            &cfg.log.prefix,
+            cfg.log.csv,
+            cfg.log.diagnostic,
+            cfg.log.decimation,
+            &platforms,
+        )?;
+        let t = input.time;
+        log.event(
+            t,
+            "INFO",
+            format_args!(
+                "fuzzymoor {} MODE 0: configuration {} (found: {})",
+                env!("CARGO_PKG_VERSION"),
+                loaded.path.display(),
+                loaded.source
+            ),
+        )?;
+        match cfg.controller.mode {
+            ControllerMode::Fis => log.event(
+                t,
+                "INFO",
+                format_args!("controller: FIS {}", fis_path.display()),
+            )?,
+            ControllerMode::Constant => log.event(
+                t,
+                "INFO",
+                format_args!(
+                    "controller: constant levels damp {} resilience {}",
+                    cfg.controller.damp_level, cfg.controller.resilience_level
+                ),
+            )?,
+        }
+        for (i, p) in platforms.iter().enumerate() {
+            log.event(
+                t,
+                "INFO",
+                format_args!(
+                    "unit u{} = platform '{}' on structure {}, {} legs, mid-stroke lengths {:?} m",
+                    i + 1,
+                    p.name,
+                    p.structure + 1,
+                    p.legs,
+                    &p.mid_length[..p.legs]
+                ),
+            )?;
+        }
+        if let Some(csv) = log.csv_path().map(|p| p.display().to_string()) {
+            log.event(
+                t,
+                "INFO",
+                format_args!("per-step CSV {csv} (every {} steps)", log.decimation()),
+            )?;
+        }
+        for (a, i) in &unused {
+            log.event(
+                t,
+                "WARNING",
+                format_args!("{a}({i}) is non-zero but not a documented override; ignored"),
+            )?;
+        }
+        let n = platforms.len();
+        Ok(Self {
+            settings: EvalSettings::from_config(cfg),
+            panic_self_test: input.i_control[99] == PANIC_SELF_TEST,
+            nstruc,
+            previous: committed.clone(),
+            trial: committed.clone(),
+            committed,
+            results: vec![PlatformResult::default(); n],
+            alarm_rows: vec![[AlarmLevel::Normal; 3]; n],
+            bodies: vec![body_at(input.position, input.velocity, input.cog, 0); nstruc],
+            platforms,
+            controllers,
+            start_time: input.time,
+            last_commit: None,
+            log,
+            config: loaded,
+            last_kind: StepKind::Trial,
+        })
+    }
+
+    /// NSTRUC given at MODE 0.
+    #[must_use]
+    pub fn nstruc(&self) -> usize {
+        self.nstruc
+    }
+
+    /// The configuration in use (after overrides).
+    #[must_use]
+    pub fn config(&self) -> &LoadedConfig {
+        &self.config
+    }
+
+    /// The run's logs.
+    #[must_use]
+    pub fn log(&self) -> &RunLog {
+        &self.log
+    }
+
+    /// Mutable access to the run's logs (the ABI logs its own errors here).
+    pub fn log_mut(&mut self) -> &mut RunLog {
+        &mut self.log
+    }
+
+    /// The committed memory of each platform.
+    #[must_use]
+    pub fn committed(&self) -> &[PlatformState] {
+        &self.committed
+    }
+
+    /// The results of the last evaluation, per platform.
+    #[must_use]
+    pub fn results(&self) -> &[PlatformResult] {
+        &self.results
+    }
+
+    /// What the last step did.
+    #[must_use]
+    pub fn last_kind(&self) -> StepKind {
+        self.last_kind
+    }
+
+    /// Number of committed steps so far.
+    #[must_use]
+    pub fn steps(&self) -> u64 {
+        self.last_commit.map_or(0, |(n, _)| n + 1)
+    }
+
+    /// Logs the raw arguments of a call (diagnostic mode only).
+    ///
+    /// # Errors
+    /// [`PluginError::LogIo`].
+    pub fn log_raw_call(&mut self, call: &RawCall<'_>) -> Result<(), PluginError> {
+        self.log.raw_call(call)
+    }
+
+    /// MODE 1: forces for the state in `input`, written to `out` (fully overwritten).
+    ///
+    /// Stage rule: STAGE 1 at a TIME later than the last committed one by more than half a
+    /// TIMESTEP is a new step (memory committed, CSV row, events); a STAGE 1 at the same or an
+    /// earlier TIME is a re-evaluation from the memory before the last step; STAGE 2
+    /// evaluates at TIME + TIMESTEP and commits nothing.
+    ///
+    /// # Errors
+    /// FIS evaluation and log errors; `out` is zeroed on error.
+    ///
+    /// # Panics
+    /// Only in the documented panic self-test (`I_CONTROL(100) = 999`).
+    pub fn step(
+        &mut self,
+        input: &StepInput<'_>,
+        out: &mut StepOutput<'_>,
+    ) -> Result<StepKind, PluginError> {
+        out.force.fill(0.0);
+        out.addmass.fill(0.0);
+        if self.panic_self_test {
+            panic!("panic self-test requested by I_CONTROL(100) = {PANIC_SELF_TEST}");
+        }
+        let r = self.step_inner(input, out);
+        if r.is_err() {
+            out.force.fill(0.0);
+            out.addmass.fill(0.0);
+        }
+        r
+    }
+
+    fn step_inner(
+        &mut self,
+        input: &StepInput<'_>,
+        out: &mut StepOutput<'_>,
+    ) -> Result<StepKind, PluginError> {
+        for s in 0..self.nstruc {
+            self.bodies[s] = body_at(input.position, input.velocity, input.cog, s);
+        }
+        let kind = match input.stage {
+            Stage::Corrector => StepKind::Trial,
+            Stage::Predictor => match self.last_commit {
+                Some((_, t)) if input.time <= t + 0.5 * input.timestep => StepKind::Reevaluation,
+                _ => StepKind::NewStep,
+            },
+        };
+        let eval_time = match input.stage {
+            Stage::Predictor => input.time,
+            Stage::Corrector => input.time + input.timestep,
+        };
+        let ctrl_cfg = &self.config.config.controller;
+        for i in 0..self.platforms.len() {
+            let base = match kind {
+                StepKind::Reevaluation => &self.previous[i],
+                _ => &self.committed[i],
+            };
+            let p = &self.platforms[i];
+            self.platforms[i].evaluate(
+                i,
+                &self.settings,
+                ctrl_cfg,
+                self.controllers[i].as_mut(),
+                &self.bodies[p.structure],
+                eval_time,
+                base,
+                &mut self.trial[i],
+                &mut self.results[i],
+            )?;
+        }
+        let add_mass = self.config.config.add_mass;
+        for (p, r) in self.platforms.iter().zip(&self.results) {
+            let s = p.structure;
+            for (o, w) in out.force[6 * s..6 * s + 6].iter_mut().zip(r.wrench) {
+                *o += w;
+            }
+            if add_mass && r.attached {
+                let a = p.added_mass(&self.bodies[s]);
+                for (o, x) in out.addmass[36 * s..36 * s + 36]
+                    .iter_mut()
+                    .zip(a.as_slice())
+                {
+                    *o += x;
+                }
+            }
+        }
+        for (s, chunk) in out.force.chunks(6).enumerate() {
+            if chunk.iter().any(|x| !x.is_finite()) {
+                return Err(PluginError::NonFiniteOutput {
+                    what: "FORCE",
+                    structure: s + 1,
+                });
+            }
+        }
+        for (s, chunk) in out.addmass.chunks(36).enumerate() {
+            if chunk.iter().any(|x| !x.is_finite()) {
+                return Err(PluginError::NonFiniteOutput {
+                    what: "ADDMASS",
+                    structure: s + 1,
+                });
+            }
+        }
+        match kind {
+            StepKind::Trial => {}
+            StepKind::Reevaluation => {
+                self.committed.copy_from_slice(&self.trial);
+            }
+            StepKind::NewStep => {
+                let step = self.last_commit.map_or(0, |(n, _)| n + 1);
+                for i in 0..self.platforms.len() {
+                    self.report_changes(i, input.time)?;
+                }
+                self.previous.copy_from_slice(&self.committed);
+                self.committed.copy_from_slice(&self.trial);
+                self.last_commit = Some((step, input.time));
+                for (a, s) in self.alarm_rows.iter_mut().zip(&self.committed) {
+                    *a = s.alarms;
+                }
+                self.log.row(
+                    step,
+                    input.time,
+                    &self.platforms,
+                    &self.results,
+                    &self.alarm_rows,
+                )?;
+            }
+        }
+        self.last_kind = kind;
+        Ok(kind)
+    }
+
+    /// Writes events for alarm-level changes, releases and re-attachments of platform `i`
+    /// between its committed state and the new trial state.
+    fn report_changes(&mut self, i: usize, time: Real) -> Result<(), PluginError> {
+        let (old, new, r) = (self.committed[i], self.trial[i], self.results[i]);
+        let name = &self.platforms[i].name;
+        if let Some(q) = r.released_by {
+            self.log.event(
+                time,
+                "ALARM",
+                format_args!(
+                    "platform '{name}': pad RELEASED by {} at {:.1} % (stroke {:.1} %, holding {:.1} %; release #{})",
+                    q.name(),
+                    100.0 * r.utilisation[q as usize],
+                    100.0 * r.utilisation[0],
+                    100.0 * r.utilisation[2],
+                    new.releases
+                ),
+            )?;
+        }
+        if !old.attached && new.attached {
+            self.log.event(
+                time,
+                "INFO",
+                format_args!("platform '{name}': pad re-attached; force ramps in again"),
+            )?;
+        }
+        for q in Quantity::ALL {
+            let (a, b) = (old.alarms[q as usize], new.alarms[q as usize]);
+            if a != b {
+                let level = if b > a { "ALARM" } else { "INFO" };
+                self.log.event(
+                    time,
+                    level,
+                    format_args!(
+                        "platform '{name}': {} {} -> {} ({:.1} % of capacity)",
+                        q.name(),
+                        a.name(),
+                        b.name(),
+                        100.0 * r.utilisation[q as usize]
+                    ),
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    /// MODE 99: writes a summary and flushes every log.
+    ///
+    /// # Errors
+    /// [`PluginError::LogIo`].
+    pub fn finish(&mut self, time: Real) -> Result<(), PluginError> {
+        let releases: u32 = self.committed.iter().map(|s| s.releases).sum();
+        let steps = self.steps();
+        let t0 = self.start_time;
+        self.log.event(
+            time,
+            "INFO",
+            format_args!("MODE 99: {steps} committed steps from t={t0} s, {releases} pad releases"),
+        )?;
+        self.log.flush()
+    }
+}

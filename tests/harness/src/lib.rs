@@ -1,2 +1,16 @@
 //! `aqwa-harness`: an AQWA stand-in that loads a `USER_FORCE` shared library and drives a
 //! Cummins-equation model of a moored ship with it.
+//!
+//! * [`host`] — loads any `USER_FORCE` library (dlopen) and calls it with AQWA's exact sequence.
+//! * [`hydro`], [`waves`], [`solver`] — the hydrodynamic database, JONSWAP waves and the Cummins
+//!   solver (helper "hydro").
+//! * [`moorings`] — conventional mooring lines (HMPE), SUC2500H fenders, the free-mode restraint.
+
+pub mod case;
+pub mod host;
+pub mod hydro;
+pub mod moorings;
+pub mod report;
+pub mod run;
+pub mod solver;
+pub mod waves;

@@ -1,0 +1,87 @@
+//! Criterion benchmark of the fuzzy engine on `../shared/bench/bench5x5.fis` (2 inputs,
+//! 25 rules, min/max/min/max, centroid, 101 points) with `../shared/bench/in2000.csv`
+//! (issue #2 "Performance"; target ≤ 0.35 µs/eval). `FUZZYMOOR_SHARED` overrides `../shared`.
+//!
+//! * `fis_eval/bench5x5/one_eval` — one evaluation per iteration, cycling through the 2000 rows:
+//!   criterion's time is directly the time per evaluation.
+//! * `fis_eval/bench5x5/in2000` — all 2000 rows per iteration (throughput in elements/s).
+//! * `fis_eval/bench5x5/reference_path` — the same with the straightforward reference path.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use user_force64::fis::{EvalOptions, Evaluator, Fis};
+
+fn shared() -> PathBuf {
+    std::env::var_os("FUZZYMOOR_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared"))
+}
+
+fn rows(path: &Path) -> Vec<[f64; 2]> {
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{}: {e} (set FUZZYMOOR_SHARED)", path.display()));
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let mut it = l.split(',').map(|t| t.trim().parse::<f64>().expect("number"));
+            [it.next().expect("x"), it.next().expect("y")]
+        })
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let dir = shared().join("bench");
+    let fis = Fis::read(dir.join("bench5x5.fis")).unwrap_or_else(|e| panic!("{e}"));
+    let inputs = rows(&dir.join("in2000.csv"));
+    assert_eq!(inputs.len(), 2000);
+    let mut g = c.benchmark_group("fis_eval/bench5x5");
+
+    let mut ev = Evaluator::new(&fis);
+    let mut out = [0.0];
+    let mut i = 0usize;
+    g.bench_function("one_eval", |b| {
+        b.iter(|| {
+            let x = &inputs[i];
+            i = if i + 1 == inputs.len() { 0 } else { i + 1 };
+            ev.eval(black_box(x), &mut out).expect("eval");
+            black_box(out[0])
+        })
+    });
+
+    g.throughput(Throughput::Elements(inputs.len() as u64));
+    g.bench_function("in2000", |b| {
+        b.iter(|| {
+            let mut sum = 0.0;
+            for x in &inputs {
+                ev.eval(black_box(x), &mut out).expect("eval");
+                sum += out[0];
+            }
+            black_box(sum)
+        })
+    });
+
+    let mut slow = Evaluator::with_options(
+        &fis,
+        EvalOptions {
+            reference_path: true,
+            ..Default::default()
+        },
+    )
+    .expect("options");
+    g.bench_function("reference_path", |b| {
+        b.iter(|| {
+            let mut sum = 0.0;
+            for x in &inputs {
+                slow.eval(black_box(x), &mut out).expect("eval");
+                sum += out[0];
+            }
+            black_box(sum)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

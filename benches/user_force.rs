@@ -1,0 +1,147 @@
+//! One MODE 1 call of `USER_FORCE`: 2 platforms, the shipped 5x5 FIS (`fis/lng_berth.json`),
+//! default logging (per-step CSV every step, event log). Issue #3 target: ≤ 2 µs.
+//!
+//! Calls alternate STAGE 1 (a new committed step, one CSV row) and STAGE 2 (trial), as AQWA
+//! does, so the figure is the mean cost of one call in the real sequence.
+//! Run: `cargo bench --bench user_force`.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+
+extern crate user_force64;
+
+unsafe extern "system" {
+    fn USER_FORCE(
+        mode: *const i32,
+        i_control: *const i32,
+        r_control: *const f32,
+        nstruc: *const i32,
+        time: *const f32,
+        timestep: *const f32,
+        stage: *const i32,
+        position: *const f32,
+        velocity: *const f32,
+        cog: *const f32,
+        force: *mut f32,
+        addmass: *mut f32,
+        errorflag: *mut i32,
+    );
+}
+
+struct Args {
+    mode: i32,
+    ic: [i32; 100],
+    rc: [f32; 100],
+    n: i32,
+    time: f32,
+    dt: f32,
+    stage: i32,
+    pos: [f32; 6],
+    vel: [f32; 6],
+    cog: [f32; 3],
+    force: [f32; 6],
+    addmass: [f32; 36],
+    err: i32,
+}
+
+impl Args {
+    fn call(&mut self) -> i32 {
+        // SAFETY: arrays sized for NSTRUC = 1 as AQWA documents.
+        unsafe {
+            USER_FORCE(
+                &self.mode,
+                self.ic.as_ptr(),
+                self.rc.as_ptr(),
+                &self.n,
+                &self.time,
+                &self.dt,
+                &self.stage,
+                self.pos.as_ptr(),
+                self.vel.as_ptr(),
+                self.cog.as_ptr(),
+                self.force.as_mut_ptr(),
+                self.addmass.as_mut_ptr(),
+                &mut self.err,
+            );
+        }
+        self.err
+    }
+}
+
+fn setup() -> (Args, std::path::PathBuf) {
+    let repo = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("fuzzymoor-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(repo.join("fis/lng_berth.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let fis = repo
+        .join("fis")
+        .join(v["controller"]["fis"].as_str().unwrap());
+    v["controller"]["fis"] = fis.to_string_lossy().into_owned().into();
+    v["log"]["dir"] = dir.to_string_lossy().into_owned().into();
+    let cfg = dir.join("fuzzymoor.json");
+    std::fs::write(&cfg, v.to_string()).unwrap();
+    // SAFETY: single-threaded set-up before any call.
+    unsafe { std::env::set_var("FUZZYMOOR_CONFIG", &cfg) };
+    // COG (0, 0, KG − T) = (0, 0, 5.96) m (hydro-model.md §2.1).
+    let cog = [0.0, 0.0, 5.96];
+    let mut a = Args {
+        mode: 0,
+        ic: [0; 100],
+        rc: [0.0; 100],
+        n: 1,
+        time: 0.0,
+        dt: 0.1,
+        stage: 1,
+        pos: [cog[0], cog[1], cog[2], 0.0, 0.0, 0.0],
+        vel: [0.0; 6],
+        cog,
+        force: [0.0; 6],
+        addmass: [0.0; 36],
+        err: 0,
+    };
+    (a, dir)
+}
+
+fn bench(c: &mut Criterion) {
+    let (mut a, dir) = setup();
+    c.bench_function("user_force_mode1_2_platforms_5x5_default_log", |b| {
+        b.iter_custom(|iters| {
+            // A fresh run per sample (MODE 0, untimed) keeps the per-step CSV of one sample on
+            // disk only; the old run's logs are removed after MODE 99.
+            for e in std::fs::read_dir(&dir).unwrap().flatten() {
+                let p = e.path();
+                if p.extension().is_some_and(|x| x == "csv" || x == "log") {
+                    let _ = std::fs::remove_file(p);
+                }
+            }
+            a.mode = 0;
+            a.time = 0.0;
+            assert_eq!(a.call(), 0);
+            a.mode = 1;
+            let start = std::time::Instant::now();
+            for k in 0..iters {
+                // Sway/surge motion sweeping SD and rate; TIME advances every second call.
+                let t = (k / 2) as f32 * 0.1;
+                let w = 2.0 * std::f32::consts::PI / 12.0;
+                a.time = t;
+                a.stage = 1 + (k % 2) as i32;
+                a.pos[0] = 0.3 * (w * t).sin();
+                a.pos[1] = -0.4 * (w * t).sin();
+                a.vel[0] = 0.3 * w * (w * t).cos();
+                a.vel[1] = -0.4 * w * (w * t).cos();
+                black_box(a.call());
+            }
+            let el = start.elapsed();
+            assert_eq!(a.err, 0);
+            a.mode = 99;
+            assert_eq!(a.call(), 0);
+            el
+        });
+    });
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,575 @@
+//! The exported `USER_FORCE` symbol: the only `unsafe` code of the crate and the only place
+//! where `catch_unwind` appears.
+//!
+//! Contract (see `include/user_force.h` and the README): 13 pointers, `INTEGER*4`/`REAL*4`,
+//! Fortran column-major arrays, `extern "system"` (x64: the Microsoft/SysV C convention).
+//! Every call writes ERRORFLAG (unless its pointer is NULL) and fully overwrites the 6·NSTRUC
+//! FORCE and 36·NSTRUC ADDMASS entries (zeros on error), once NSTRUC, FORCE and ADDMASS are
+//! themselves valid. A panic is caught, logged and reported as code 900 with zeroed outputs.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::PathBuf;
+use std::sync::{Mutex, MutexGuard, Once};
+
+use crate::mooring::config::ConfigSearch;
+use crate::mooring::error::{PluginError, codes};
+use crate::mooring::log::{RawCall, fallback_line};
+use crate::mooring::{InitInput, MAX_STRUCTURES, Plugin, Stage, StepInput, StepOutput};
+
+/// A live run: the plugin and its f64 conversion buffers, all sized at MODE 0.
+struct Session {
+    plugin: Plugin,
+    position: Vec<f64>,
+    velocity: Vec<f64>,
+    cog: Vec<f64>,
+    force: Vec<f64>,
+    addmass: Vec<f64>,
+}
+
+enum State {
+    /// Before MODE 0 or after MODE 99.
+    Uninit,
+    /// MODE 0 failed (or a panic occurred) with this code.
+    Failed(i32),
+    /// Initialised.
+    Ready(Box<Session>),
+}
+
+static STATE: Mutex<State> = Mutex::new(State::Uninit);
+static LAST_PANIC: Mutex<Option<String>> = Mutex::new(None);
+static HOOK: Once = Once::new();
+
+fn lock_state() -> MutexGuard<'static, State> {
+    STATE.lock().unwrap_or_else(|e| {
+        STATE.clear_poison();
+        e.into_inner()
+    })
+}
+
+/// Records the panic message and location for the event log, then runs the previous hook.
+fn install_panic_hook() {
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if let Ok(mut g) = LAST_PANIC.try_lock() {
+                // One line in the event log: "panicked at FILE:LINE:COL: message".
+                *g = Some(info.to_string().replace('\n', " "));
+            }
+            previous(info);
+        }));
+    });
+}
+
+/// The raw argument pointers of one call.
+#[derive(Clone, Copy)]
+struct Args {
+    mode: *const i32,
+    i_control: *const i32,
+    r_control: *const f32,
+    nstruc: *const i32,
+    time: *const f32,
+    timestep: *const f32,
+    stage: *const i32,
+    position: *const f32,
+    velocity: *const f32,
+    cog: *const f32,
+    force: *mut f32,
+    addmass: *mut f32,
+    errorflag: *mut i32,
+}
+
+fn valid<T>(p: *const T) -> bool {
+    !p.is_null() && p.is_aligned()
+}
+
+fn need<T>(p: *const T, arg: &'static str) -> Result<(), PluginError> {
+    if valid(p) {
+        Ok(())
+    } else {
+        Err(PluginError::NullPointer { arg })
+    }
+}
+
+/// Reads a scalar argument.
+///
+/// # Safety
+/// `p` must be valid for reads if it is non-NULL and aligned.
+unsafe fn scalar<T: Copy>(p: *const T, arg: &'static str) -> Result<T, PluginError> {
+    need(p, arg)?;
+    // SAFETY: non-NULL and aligned (checked above); the caller guarantees it points to a T.
+    Ok(unsafe { p.read() })
+}
+
+/// Borrows an input array of `n` elements.
+///
+/// # Safety
+/// `p` must point to `n` readable elements if it is non-NULL and aligned.
+unsafe fn array<'a, T>(p: *const T, n: usize, arg: &'static str) -> Result<&'a [T], PluginError> {
+    need(p, arg)?;
+    // SAFETY: non-NULL and aligned; AQWA passes arrays of the documented size (spec §1.1).
+    Ok(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+fn finite_into(
+    src: &[f32],
+    dst: &mut [f64],
+    arg: &'static str,
+    per: usize,
+) -> Result<(), PluginError> {
+    for (i, (d, s)) in dst.iter_mut().zip(src).enumerate() {
+        if !s.is_finite() {
+            return Err(PluginError::NonFiniteInput {
+                arg,
+                component: i % per + 1,
+                structure: i / per + 1,
+                value: *s,
+            });
+        }
+        *d = f64::from(*s);
+    }
+    Ok(())
+}
+
+fn finite_scalar(v: f32, arg: &'static str) -> Result<f64, PluginError> {
+    if v.is_finite() {
+        Ok(f64::from(v))
+    } else {
+        Err(PluginError::NonFiniteInput {
+            arg,
+            component: 1,
+            structure: 1,
+            value: v,
+        })
+    }
+}
+
+/// The folder of this library (for the configuration search).
+#[cfg(unix)]
+fn library_dir() -> Option<PathBuf> {
+    use std::os::unix::ffi::OsStrExt;
+    let mut info: libc::Dl_info = libc::Dl_info {
+        dli_fname: std::ptr::null(),
+        dli_fbase: std::ptr::null_mut(),
+        dli_sname: std::ptr::null(),
+        dli_saddr: std::ptr::null_mut(),
+    };
+    let addr = USER_FORCE as *const libc::c_void;
+    // SAFETY: dladdr only reads the address and fills `info`; `addr` is a function of this
+    // library.
+    let ok = unsafe { libc::dladdr(addr, &mut info) };
+    if ok == 0 || info.dli_fname.is_null() {
+        return None;
+    }
+    // SAFETY: dladdr returned a NUL-terminated path that lives as long as the library.
+    let name = unsafe { std::ffi::CStr::from_ptr(info.dli_fname) };
+    let p = PathBuf::from(std::ffi::OsStr::from_bytes(name.to_bytes()));
+    p.parent().map(std::path::Path::to_path_buf)
+}
+
+#[cfg(windows)]
+#[link(name = "kernel32")]
+unsafe extern "system" {
+    fn GetModuleHandleExW(
+        flags: u32,
+        module_name: *const u16,
+        module: *mut *mut core::ffi::c_void,
+    ) -> i32;
+    fn GetModuleFileNameW(module: *mut core::ffi::c_void, filename: *mut u16, size: u32) -> u32;
+}
+
+/// The folder of this DLL (for the configuration search).
+#[cfg(windows)]
+fn library_dir() -> Option<PathBuf> {
+    use std::os::windows::ffi::OsStringExt;
+    const FROM_ADDRESS: u32 = 0x4; // GET_MODULE_HANDLE_EX_FLAG_FROM_ADDRESS
+    const UNCHANGED_REFCOUNT: u32 = 0x2; // GET_MODULE_HANDLE_EX_FLAG_UNCHANGED_REFCOUNT
+    let mut module: *mut core::ffi::c_void = std::ptr::null_mut();
+    let addr = USER_FORCE as *const u16;
+    // SAFETY: with FROM_ADDRESS the "name" is an address inside this module; `module` is a
+    // valid out-pointer.
+    let ok = unsafe { GetModuleHandleExW(FROM_ADDRESS | UNCHANGED_REFCOUNT, addr, &mut module) };
+    if ok == 0 {
+        return None;
+    }
+    let mut buf = vec![0u16; 32_768];
+    let len = u32::try_from(buf.len()).unwrap_or(u32::MAX);
+    // SAFETY: `buf` holds `len` u16s; `module` came from GetModuleHandleExW.
+    let n = unsafe { GetModuleFileNameW(module, buf.as_mut_ptr(), len) } as usize;
+    if n == 0 || n >= buf.len() {
+        return None;
+    }
+    let p = PathBuf::from(std::ffi::OsString::from_wide(&buf[..n]));
+    p.parent().map(std::path::Path::to_path_buf)
+}
+
+#[cfg(not(any(unix, windows)))]
+fn library_dir() -> Option<PathBuf> {
+    None
+}
+
+/// Validates NSTRUC, FORCE and ADDMASS and zeroes the outputs. Returns NSTRUC.
+///
+/// # Safety
+/// The pointers of `a` must be valid as AQWA documents them when non-NULL.
+unsafe fn zero_outputs(a: &Args) -> Result<usize, PluginError> {
+    // SAFETY: forwarded contract.
+    let n = unsafe { scalar(a.nstruc, "NSTRUC") }?;
+    let nu = usize::try_from(n)
+        .ok()
+        .filter(|v| (1..=MAX_STRUCTURES).contains(v))
+        .ok_or(PluginError::BadNstruc {
+            nstruc: n,
+            limit: MAX_STRUCTURES,
+        })?;
+    need(a.force.cast_const(), "FORCE")?;
+    need(a.addmass.cast_const(), "ADDMASS")?;
+    // SAFETY: non-NULL, aligned, and AQWA's FORCE/ADDMASS hold 6·N and 36·N REAL*4.
+    unsafe {
+        std::slice::from_raw_parts_mut(a.force, 6 * nu).fill(0.0);
+        std::slice::from_raw_parts_mut(a.addmass, 36 * nu).fill(0.0);
+    }
+    Ok(nu)
+}
+
+/// Logs an error to the run's event log when there is one, else to the fallback log.
+fn report(state: &mut State, time: f64, e: &PluginError) {
+    if let State::Ready(s) = state
+        && s.plugin.log_mut().error(time, e).is_ok()
+    {
+        return;
+    }
+    let _ = fallback_line(time, "ERROR", format_args!("E{}: {e}", e.code()));
+}
+
+/// MODE dispatch. Returns the ERRORFLAG value.
+///
+/// # Safety
+/// The pointers of `a` must be valid as AQWA documents them when non-NULL.
+unsafe fn dispatch(a: &Args) -> i32 {
+    install_panic_hook();
+    let mut state = lock_state();
+    // SAFETY: forwarded contract.
+    let time_hint = unsafe { scalar(a.time, "TIME") }.map_or(f64::NAN, f64::from);
+    // SAFETY: forwarded contract.
+    let r = unsafe { scalar(a.mode, "MODE") }.and_then(|mode| match mode {
+        // SAFETY: forwarded contract.
+        0 => unsafe { mode0(&mut state, a) },
+        // SAFETY: forwarded contract.
+        1 => unsafe { mode1(&mut state, a) },
+        // SAFETY: forwarded contract.
+        99 => unsafe { mode99(&mut state, a) },
+        m => {
+            // SAFETY: forwarded contract.
+            unsafe { zero_outputs(a) }?;
+            Err(PluginError::UnknownMode { mode: m })
+        }
+    });
+    match r {
+        Ok(()) => codes::OK,
+        Err(e) => {
+            // Zero the outputs whatever failed, when their size is known.
+            // SAFETY: forwarded contract.
+            let _ = unsafe { zero_outputs(a) };
+            report(&mut state, time_hint, &e);
+            e.code()
+        }
+    }
+}
+
+/// MODE 0: (re-)initialise.
+///
+/// # Safety
+/// The pointers of `a` must be valid as AQWA documents them when non-NULL.
+unsafe fn mode0(state: &mut State, a: &Args) -> Result<(), PluginError> {
+    if let State::Ready(s) = state {
+        let t = s.plugin.committed().first().map_or(0.0, |p| p.time);
+        let _ = s.plugin.log_mut().event(
+            t,
+            "INFO",
+            format_args!("a new MODE 0 arrived: this run's state is dropped and re-initialised"),
+        );
+        let _ = s.plugin.finish(t);
+    }
+    *state = State::Uninit;
+    let r = (|| {
+        // SAFETY: forwarded contract.
+        let n = unsafe { zero_outputs(a) }?;
+        // SAFETY: forwarded contract (every array has the size AQWA documents for NSTRUC = n).
+        let (ic, rc, pos, vel, cog, time, dt) = unsafe {
+            (
+                array(a.i_control, 100, "I_CONTROL")?,
+                array(a.r_control, 100, "R_CONTROL")?,
+                array(a.position, 6 * n, "POSITION")?,
+                array(a.velocity, 6 * n, "VELOCITY")?,
+                array(a.cog, 3 * n, "COG")?,
+                scalar(a.time, "TIME")?,
+                scalar(a.timestep, "TIMESTEP")?,
+            )
+        };
+        let time = finite_scalar(time, "TIME")?;
+        let timestep = finite_scalar(dt, "TIMESTEP")?;
+        if timestep <= 0.0 {
+            return Err(PluginError::BadTimestep { timestep: dt });
+        }
+        let mut r_control = [0.0f64; 100];
+        finite_into(rc, &mut r_control, "R_CONTROL", 100)?;
+        let mut i_control = [0i32; 100];
+        i_control.copy_from_slice(ic);
+        let mut s_pos = vec![0.0; 6 * n];
+        let mut s_vel = vec![0.0; 6 * n];
+        let mut s_cog = vec![0.0; 3 * n];
+        finite_into(pos, &mut s_pos, "POSITION", 6)?;
+        finite_into(vel, &mut s_vel, "VELOCITY", 6)?;
+        finite_into(cog, &mut s_cog, "COG", 3)?;
+        let input = InitInput {
+            time,
+            timestep,
+            position: &s_pos,
+            velocity: &s_vel,
+            cog: &s_cog,
+            i_control: &i_control,
+            r_control: &r_control,
+        };
+        let mut plugin = Plugin::init(&input, &ConfigSearch::from_process(library_dir()))?;
+        // SAFETY: forwarded contract; ERRORFLAG was checked non-NULL and aligned.
+        let errorflag_in = unsafe { scalar(a.errorflag.cast_const(), "ERRORFLAG") }.unwrap_or(0);
+        // SAFETY: forwarded contract; STAGE is undefined at MODE 0, read only for the log.
+        let stage = unsafe { scalar(a.stage, "STAGE") }.unwrap_or(0);
+        plugin.log_raw_call(&RawCall {
+            mode: 0,
+            stage,
+            time: time as f32,
+            timestep: dt,
+            nstruc: i32::try_from(n).unwrap_or(i32::MAX),
+            errorflag_in,
+            position: pos,
+            velocity: vel,
+            cog,
+        })?;
+        Ok(Box::new(Session {
+            plugin,
+            position: s_pos,
+            velocity: s_vel,
+            cog: s_cog,
+            force: vec![0.0; 6 * n],
+            addmass: vec![0.0; 36 * n],
+        }))
+    })();
+    match r {
+        Ok(s) => {
+            *state = State::Ready(s);
+            Ok(())
+        }
+        Err(e) => {
+            *state = State::Failed(e.code());
+            Err(e)
+        }
+    }
+}
+
+/// MODE 1: one stage of one step. Allocation-free.
+///
+/// # Safety
+/// The pointers of `a` must be valid as AQWA documents them when non-NULL.
+unsafe fn mode1(state: &mut State, a: &Args) -> Result<(), PluginError> {
+    // SAFETY: forwarded contract.
+    let n = unsafe { zero_outputs(a) }?;
+    let s = match state {
+        State::Uninit => return Err(PluginError::NotInitialised),
+        State::Failed(code) => return Err(PluginError::InitFailed { code: *code }),
+        State::Ready(s) => s,
+    };
+    if n != s.plugin.nstruc() {
+        return Err(PluginError::NstrucChanged {
+            expected: s.plugin.nstruc(),
+            got: i32::try_from(n).unwrap_or(i32::MAX),
+        });
+    }
+    // SAFETY: forwarded contract.
+    let (pos, vel, cog, time_raw, dt_raw, stage_raw) = unsafe {
+        (
+            array(a.position, 6 * n, "POSITION")?,
+            array(a.velocity, 6 * n, "VELOCITY")?,
+            array(a.cog, 3 * n, "COG")?,
+            scalar(a.time, "TIME")?,
+            scalar(a.timestep, "TIMESTEP")?,
+            scalar(a.stage, "STAGE")?,
+        )
+    };
+    let stage = match stage_raw {
+        1 => Stage::Predictor,
+        2 => Stage::Corrector,
+        st => return Err(PluginError::BadStage { stage: st }),
+    };
+    let time = finite_scalar(time_raw, "TIME")?;
+    let timestep = finite_scalar(dt_raw, "TIMESTEP")?;
+    if timestep <= 0.0 {
+        return Err(PluginError::BadTimestep { timestep: dt_raw });
+    }
+    finite_into(pos, &mut s.position, "POSITION", 6)?;
+    finite_into(vel, &mut s.velocity, "VELOCITY", 6)?;
+    finite_into(cog, &mut s.cog, "COG", 3)?;
+    // SAFETY: forwarded contract; ERRORFLAG was checked non-NULL and aligned (diagnostic log).
+    let errorflag_in = unsafe { scalar(a.errorflag.cast_const(), "ERRORFLAG") }.unwrap_or(0);
+    s.plugin.log_raw_call(&RawCall {
+        mode: 1,
+        stage: stage_raw,
+        time: time_raw,
+        timestep: dt_raw,
+        nstruc: i32::try_from(n).unwrap_or(i32::MAX),
+        errorflag_in,
+        position: pos,
+        velocity: vel,
+        cog,
+    })?;
+    let input = StepInput {
+        time,
+        timestep,
+        stage,
+        position: &s.position,
+        velocity: &s.velocity,
+        cog: &s.cog,
+    };
+    let mut out = StepOutput {
+        force: &mut s.force,
+        addmass: &mut s.addmass,
+    };
+    s.plugin.step(&input, &mut out)?;
+    // SAFETY: validated by zero_outputs (non-NULL, aligned, 6·n and 36·n elements).
+    let (force, addmass) = unsafe {
+        (
+            std::slice::from_raw_parts_mut(a.force, 6 * n),
+            std::slice::from_raw_parts_mut(a.addmass, 36 * n),
+        )
+    };
+    for (what, dst, src, per) in [
+        ("FORCE", force, &s.force, 6),
+        ("ADDMASS", addmass, &s.addmass, 36),
+    ] {
+        for (i, (d, x)) in dst.iter_mut().zip(src.iter()).enumerate() {
+            #[allow(clippy::cast_possible_truncation)]
+            let v = *x as f32;
+            if !v.is_finite() {
+                return Err(PluginError::NonFiniteOutput {
+                    what,
+                    structure: i / per + 1,
+                });
+            }
+            *d = v;
+        }
+    }
+    Ok(())
+}
+
+/// MODE 99: flush and release. Benign (code 0) when nothing is initialised.
+///
+/// # Safety
+/// The pointers of `a` must be valid as AQWA documents them when non-NULL.
+unsafe fn mode99(state: &mut State, a: &Args) -> Result<(), PluginError> {
+    // Outputs are probably ignored at MODE 99 (spec §2) but are still zeroed when possible.
+    // SAFETY: forwarded contract.
+    let _ = unsafe { zero_outputs(a) };
+    // SAFETY: forwarded contract.
+    let t = unsafe { scalar(a.time, "TIME") }.map_or(0.0, f64::from);
+    let r = match state {
+        State::Ready(s) => s.plugin.finish(t),
+        _ => Ok(()),
+    };
+    *state = State::Uninit;
+    r
+}
+
+/// Handles a caught panic: zeroed outputs, code 900, message in the event log.
+///
+/// # Safety
+/// The pointers of `a` must be valid as AQWA documents them when non-NULL.
+unsafe fn on_panic(a: &Args, payload: &(dyn std::any::Any + Send)) -> i32 {
+    // SAFETY: forwarded contract.
+    let _ = unsafe { zero_outputs(a) };
+    let msg = LAST_PANIC
+        .lock()
+        .ok()
+        .and_then(|mut g| g.take())
+        .or_else(|| payload.downcast_ref::<&str>().map(|s| (*s).to_string()))
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic payload".into());
+    let mut state = lock_state();
+    let line = format!(
+        "E{}: internal panic caught in USER_FORCE: {msg}",
+        codes::PANIC
+    );
+    let mut logged = false;
+    if let State::Ready(s) = &mut *state {
+        logged = s
+            .plugin
+            .log_mut()
+            .event(f64::NAN, "ERROR", format_args!("{line}"))
+            .is_ok();
+        let _ = s.plugin.log_mut().flush();
+    }
+    if !logged {
+        let _ = fallback_line(f64::NAN, "ERROR", format_args!("{line}"));
+    }
+    *state = State::Failed(codes::PANIC);
+    codes::PANIC
+}
+
+/// AQWA's external-force routine (spec aqwa-user-force.md §1).
+///
+/// Every argument is a pointer (Fortran by reference): `INTEGER*4` for MODE, I_CONTROL(100),
+/// NSTRUC, STAGE, ERRORFLAG; `REAL*4` for R_CONTROL(100), TIME, TIMESTEP, POSITION(6,NSTRUC),
+/// VELOCITY(6,NSTRUC), COG(3,NSTRUC), FORCE(6,NSTRUC), ADDMASS(6,6,NSTRUC). FORCE is the force
+/// (N) and moment (N·m) at each COG in FRA.
+///
+/// # Safety
+/// Each non-NULL pointer must point to the number of elements AQWA documents (given NSTRUC),
+/// properly aligned, and FORCE/ADDMASS/ERRORFLAG must be writable. NULL pointers are detected
+/// and reported (code 301); if ERRORFLAG itself is NULL the call does nothing.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "system" fn USER_FORCE(
+    mode: *const i32,
+    i_control: *const i32,
+    r_control: *const f32,
+    nstruc: *const i32,
+    time: *const f32,
+    timestep: *const f32,
+    stage: *const i32,
+    position: *const f32,
+    velocity: *const f32,
+    cog: *const f32,
+    force: *mut f32,
+    addmass: *mut f32,
+    errorflag: *mut i32,
+) {
+    if !valid(errorflag.cast_const()) {
+        return;
+    }
+    let a = Args {
+        mode,
+        i_control,
+        r_control,
+        nstruc,
+        time,
+        timestep,
+        stage,
+        position,
+        velocity,
+        cog,
+        force,
+        addmass,
+        errorflag,
+    };
+    // SAFETY: the caller's contract (documented above) is forwarded to dispatch.
+    let code = match catch_unwind(AssertUnwindSafe(|| unsafe { dispatch(&a) })) {
+        Ok(code) => code,
+        // SAFETY: as above; on_panic only re-validates and zeroes the outputs.
+        Err(payload) => match catch_unwind(AssertUnwindSafe(|| unsafe { on_panic(&a, &*payload) }))
+        {
+            Ok(code) => code,
+            Err(_) => codes::PANIC,
+        },
+    };
+    // SAFETY: ERRORFLAG is non-NULL and aligned (checked above) and writable by contract.
+    unsafe { errorflag.write(code) };
+}

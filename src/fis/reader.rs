@@ -1,0 +1,964 @@
+//! The `.fis` reader: every MATLAB era (FLT 1.x without `Version`, `Key = value` with spaces,
+//! `%`/`#` comments, zero-padded parameter vectors, `NumMFs=0`, duplicate `MFk` keys and MF names;
+//! FLT 2.x / R2018b+ `Version=2.0` files), spec §1.
+//!
+//! Policy: be as lenient as MATLAB where MATLAB reads a file, and strict (a typed error with line
+//! and cause) everywhere else. In particular:
+//! * `[System]` keys may come in any order; `[InputN]`/`[OutputN]` keys too, but MF lines are
+//!   taken in file order and their `k` in `MFk` is not checked (MATLAB reads them blindly;
+//!   `slcp1.fis` has `MF2` twice).
+//! * Comments: a `%` or `#` outside quotes ends the line.
+//! * Strings must be single-quoted. Numeric fields use the grammar of [`super::expr`].
+//! * Rules are parsed as MATLAB does: `,` `(` `)` `:` are blanks and each line must hold exactly
+//!   NumInputs + NumOutputs + 2 numbers. Indices must be integers (Octave/fuzzylite hedges such as
+//!   `-2.3` are rejected, not truncated as fis.c would silently do).
+//! * Unknown sections and keys are errors; type-2 and FIS-tree content is rejected as such.
+
+use super::custom::{CustomFn, CustomFunctions};
+use super::error::{FisError, FisErrorKind};
+use super::expr;
+use super::mf::{MembershipFunction, MfKind};
+use super::{
+    AggMethod, AndMethod, Connection, DefuzzMethod, Fis, FisType, ImpMethod, OrMethod, Rule,
+    Variable,
+};
+
+type Res<T> = Result<T, FisError>;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SecKind {
+    System,
+    Input(usize),
+    Output(usize),
+    Rules,
+}
+
+impl SecKind {
+    fn label(&self) -> String {
+        match self {
+            SecKind::System => "System".into(),
+            SecKind::Input(k) => format!("Input{k}"),
+            SecKind::Output(k) => format!("Output{k}"),
+            SecKind::Rules => "Rules".into(),
+        }
+    }
+}
+
+struct Entry {
+    key: String,
+    value: String,
+    line: usize,
+}
+
+struct Section {
+    kind: SecKind,
+    line: usize,
+    entries: Vec<Entry>,
+    rule_lines: Vec<(usize, String)>,
+}
+
+struct Ctx<'a> {
+    origin: &'a str,
+}
+
+impl Ctx<'_> {
+    fn err(&self, line: Option<usize>, kind: FisErrorKind) -> FisError {
+        FisError::new(self.origin, line, kind)
+    }
+    fn at(&self, line: usize, kind: FisErrorKind) -> FisError {
+        self.err(Some(line), kind)
+    }
+}
+
+/// Parses raw bytes: rejects `.mat` files, invalid UTF-8 and binary content.
+pub(crate) fn parse_bytes(bytes: &[u8], origin: &str, custom: &CustomFunctions) -> Res<Fis> {
+    let cx = Ctx { origin };
+    if bytes.starts_with(b"MATLAB 5.0 MAT-file") || bytes.starts_with(b"MATLAB 7.3 MAT-file") {
+        return Err(cx.err(
+            Some(1),
+            FisErrorKind::NotText(
+                "this is a MATLAB .mat file; save the FIS as text with writeFIS(fis, 'name.fis')"
+                    .into(),
+            ),
+        ));
+    }
+    match std::str::from_utf8(bytes) {
+        Ok(s) => parse(s, origin, custom),
+        Err(e) => {
+            let ok = &bytes[..e.valid_up_to()];
+            let line = ok.iter().filter(|&&b| b == b'\n').count() + 1;
+            let bad = bytes[e.valid_up_to()];
+            Err(cx.at(
+                line,
+                FisErrorKind::NotText(format!(
+                    "invalid UTF-8 byte 0x{bad:02X} (binary file, or a text encoding other than \
+                     UTF-8/ASCII)"
+                )),
+            ))
+        }
+    }
+}
+
+/// Cuts a `%` or `#` comment that starts outside single quotes.
+fn strip_comment(line: &str) -> &str {
+    let mut in_quote = false;
+    for (i, c) in line.char_indices() {
+        match c {
+            '\'' => in_quote = !in_quote,
+            '%' | '#' if !in_quote => return &line[..i],
+            _ => {}
+        }
+    }
+    line
+}
+
+fn section_kind(cx: &Ctx, name: &str, line: usize) -> Res<SecKind> {
+    let num = |prefix: &str| -> Option<Res<usize>> {
+        let rest = name.strip_prefix(prefix)?;
+        if rest.is_empty() || !rest.bytes().all(|b| b.is_ascii_digit()) {
+            return None;
+        }
+        Some(match rest.parse::<usize>() {
+            Ok(k) if k >= 1 => Ok(k),
+            _ => Err(cx.at(
+                line,
+                FisErrorKind::IndexOutOfRange(format!("section [{name}]: numbering starts at 1")),
+            )),
+        })
+    };
+    if name == "System" {
+        return Ok(SecKind::System);
+    }
+    if name == "Rules" {
+        return Ok(SecKind::Rules);
+    }
+    if let Some(k) = num("Input") {
+        return k.map(SecKind::Input);
+    }
+    if let Some(k) = num("Output") {
+        return k.map(SecKind::Output);
+    }
+    let lower = name.to_ascii_lowercase();
+    if lower.contains("tree") || lower.contains("connection") || lower.starts_with("fis") {
+        return Err(cx.at(
+            line,
+            FisErrorKind::Unsupported(format!(
+                "section [{name}] looks like a FIS tree (fistree); FIS trees are not supported — \
+                 evaluate each FIS of the tree as its own .fis file"
+            )),
+        ));
+    }
+    Err(cx.at(line, FisErrorKind::UnknownSection(name.to_string())))
+}
+
+fn split_sections(cx: &Ctx, text: &str) -> Res<Vec<Section>> {
+    let mut sections: Vec<Section> = Vec::new();
+    for (idx, raw) in text.split('\n').enumerate() {
+        let no = idx + 1;
+        let raw = raw.strip_suffix('\r').unwrap_or(raw);
+        if let Some(c) = raw
+            .chars()
+            .find(|&c| c.is_control() && c != '\t' && c != '\r')
+        {
+            return Err(cx.at(
+                no,
+                FisErrorKind::NotText(format!(
+                    "control character U+{:04X} (binary file?)",
+                    c as u32
+                )),
+            ));
+        }
+        let line = strip_comment(raw).trim();
+        if line.is_empty() {
+            continue;
+        }
+        if line.starts_with('[') && line.ends_with(']') && !line.contains('=') {
+            let name = line[1..line.len() - 1].trim();
+            let kind = section_kind(cx, name, no)?;
+            if sections.iter().any(|s| s.kind == kind) {
+                return Err(cx.at(no, FisErrorKind::DuplicateSection(kind.label())));
+            }
+            sections.push(Section {
+                kind,
+                line: no,
+                entries: Vec::new(),
+                rule_lines: Vec::new(),
+            });
+            continue;
+        }
+        let Some(sec) = sections.last_mut() else {
+            return Err(cx.at(
+                no,
+                FisErrorKind::Syntax(format!(
+                    "text outside any section: '{}' (a .fis file starts with [System])",
+                    clip(line)
+                )),
+            ));
+        };
+        if sec.kind == SecKind::Rules {
+            sec.rule_lines.push((no, line.to_string()));
+            continue;
+        }
+        let Some((k, v)) = line.split_once('=') else {
+            return Err(cx.at(
+                no,
+                FisErrorKind::Syntax(format!("expected Key=value, found '{}'", clip(line))),
+            ));
+        };
+        let key = k.trim();
+        if key.is_empty() {
+            return Err(cx.at(
+                no,
+                FisErrorKind::Syntax(format!("missing key before '=' in '{}'", clip(line))),
+            ));
+        }
+        sec.entries.push(Entry {
+            key: key.to_string(),
+            value: v.trim().to_string(),
+            line: no,
+        });
+    }
+    Ok(sections)
+}
+
+/// Shortens text quoted in messages.
+fn clip(s: &str) -> String {
+    let mut out: String = s.chars().take(60).collect();
+    if s.chars().count() > 60 {
+        out.push_str("...");
+    }
+    out
+}
+
+fn quoted<'a>(cx: &Ctx, e: &'a Entry) -> Res<&'a str> {
+    let v = e.value.as_str();
+    if v.len() >= 2 && v.starts_with('\'') && v.ends_with('\'') && !v[1..v.len() - 1].contains('\'')
+    {
+        Ok(&v[1..v.len() - 1])
+    } else {
+        Err(cx.at(
+            e.line,
+            FisErrorKind::BadValue {
+                key: e.key.clone(),
+                reason: format!("expected a single-quoted string like 'name', found {}", clip(v)),
+            },
+        ))
+    }
+}
+
+fn number(cx: &Ctx, e: &Entry) -> Res<f64> {
+    expr::eval_scalar(&e.value).map_err(|reason| {
+        cx.at(
+            e.line,
+            FisErrorKind::BadNumber {
+                text: clip(&e.value),
+                reason,
+            },
+        )
+    })
+}
+
+fn count(cx: &Ctx, e: &Entry) -> Res<usize> {
+    let v = number(cx, e)?;
+    if !(v.is_finite() && v >= 0.0 && v.fract() == 0.0 && v <= u32::MAX as f64) {
+        return Err(cx.at(
+            e.line,
+            FisErrorKind::BadValue {
+                key: e.key.clone(),
+                reason: format!("expected a non-negative integer, found {}", clip(&e.value)),
+            },
+        ));
+    }
+    Ok(v as usize)
+}
+
+fn type2(cx: &Ctx, line: usize, what: &str) -> FisError {
+    cx.at(
+        line,
+        FisErrorKind::Unsupported(format!(
+            "{what}: type-2 fuzzy systems (mamfistype2/sugfistype2) are not supported; only \
+             type-1 Mamdani and Sugeno FIS can be evaluated"
+        )),
+    )
+}
+
+/// Looks up a unique key in a section.
+fn unique<'a>(cx: &Ctx, sec: &'a Section, key: &str) -> Res<Option<&'a Entry>> {
+    let mut found: Option<&Entry> = None;
+    for e in sec.entries.iter().filter(|e| e.key == key) {
+        if found.is_some() {
+            return Err(cx.at(
+                e.line,
+                FisErrorKind::DuplicateKey {
+                    section: sec.kind.label(),
+                    key: key.to_string(),
+                },
+            ));
+        }
+        found = Some(e);
+    }
+    Ok(found)
+}
+
+fn required<'a>(cx: &Ctx, sec: &'a Section, key: &str) -> Res<&'a Entry> {
+    unique(cx, sec, key)?.ok_or_else(|| {
+        cx.at(
+            sec.line,
+            FisErrorKind::MissingKey {
+                section: sec.kind.label(),
+                key: key.to_string(),
+            },
+        )
+    })
+}
+
+fn unregistered(cx: &Ctx, e: &Entry, role: &str, name: &str, register: &str) -> FisError {
+    cx.at(
+        e.line,
+        FisErrorKind::UnregisteredCustom {
+            role: role.into(),
+            name: name.into(),
+            register: register.into(),
+        },
+    )
+}
+
+struct System<'a> {
+    name: String,
+    fis_type: FisType,
+    n_in: usize,
+    n_in_line: usize,
+    n_out: usize,
+    n_out_line: usize,
+    n_rules: Option<(usize, usize)>,
+    and: AndMethod,
+    or: OrMethod,
+    imp: ImpMethod,
+    agg: AggMethod,
+    defuzz: DefuzzMethod,
+    _p: std::marker::PhantomData<&'a ()>,
+}
+
+const SYSTEM_KEYS: [&str; 13] = [
+    "Name",
+    "Type",
+    "Version",
+    "NumInputs",
+    "NumOutputs",
+    "NumRules",
+    "AndMethod",
+    "OrMethod",
+    "ImpMethod",
+    "AggMethod",
+    "DefuzzMethod",
+    "DisableStructuralChecks",
+    "TypeReductionMethod",
+];
+
+fn parse_system<'a>(cx: &Ctx, sec: &'a Section, custom: &CustomFunctions) -> Res<System<'a>> {
+    for e in &sec.entries {
+        if e.key == "TypeReductionMethod" {
+            return Err(type2(cx, e.line, "key 'TypeReductionMethod'"));
+        }
+        if matches!(e.key.as_str(), "NumFIS" | "FISTree" | "Connections" | "NumConnections") {
+            return Err(cx.at(
+                e.line,
+                FisErrorKind::Unsupported(format!(
+                    "key '{}' belongs to a FIS tree (fistree); FIS trees are not supported — \
+                     evaluate each FIS of the tree as its own .fis file",
+                    e.key
+                )),
+            ));
+        }
+        if !SYSTEM_KEYS.contains(&e.key.as_str()) {
+            return Err(cx.at(
+                e.line,
+                FisErrorKind::UnknownKey {
+                    section: "System".into(),
+                    key: e.key.clone(),
+                },
+            ));
+        }
+        unique(cx, sec, &e.key)?;
+    }
+    let name = match unique(cx, sec, "Name")? {
+        Some(e) => quoted(cx, e)?.to_string(),
+        None => "Untitled".to_string(),
+    };
+    let fis_type = match unique(cx, sec, "Type")? {
+        None => FisType::Mamdani,
+        Some(e) => match quoted(cx, e)? {
+            "mamdani" => FisType::Mamdani,
+            "sugeno" => FisType::Sugeno,
+            t if t.to_ascii_lowercase().contains("type2") => {
+                return Err(type2(cx, e.line, &format!("Type='{t}'")));
+            }
+            t => {
+                return Err(cx.at(
+                    e.line,
+                    FisErrorKind::BadValue {
+                        key: "Type".into(),
+                        reason: format!("unknown FIS type '{t}' (expected 'mamdani' or 'sugeno')"),
+                    },
+                ));
+            }
+        },
+    };
+    if let Some(e) = unique(cx, sec, "Version")? {
+        let v = number(cx, e)?;
+        if !v.is_finite() {
+            return Err(cx.at(
+                e.line,
+                FisErrorKind::NonFinite {
+                    what: "Version".into(),
+                    value: v,
+                },
+            ));
+        }
+    }
+    if let Some(e) = unique(cx, sec, "DisableStructuralChecks")? {
+        number(cx, e)?;
+    }
+    let ni = required(cx, sec, "NumInputs")?;
+    let n_in = count(cx, ni)?;
+    let no = required(cx, sec, "NumOutputs")?;
+    let n_out = count(cx, no)?;
+    let n_rules = match unique(cx, sec, "NumRules")? {
+        Some(e) => Some((count(cx, e)?, e.line)),
+        None => None,
+    };
+    let sugeno = fis_type == FisType::Sugeno;
+    let and = match unique(cx, sec, "AndMethod")? {
+        None => AndMethod::Min,
+        Some(e) => match quoted(cx, e)? {
+            "min" => AndMethod::Min,
+            "prod" => AndMethod::Prod,
+            n => match custom.ands.get(n) {
+                Some(f) => AndMethod::Custom(CustomFn::new(n.into(), Some(f.clone()))),
+                None => return Err(unregistered(cx, e, "AND", n, "register_and")),
+            },
+        },
+    };
+    let or = match unique(cx, sec, "OrMethod")? {
+        None => OrMethod::Max,
+        Some(e) => match quoted(cx, e)? {
+            "max" => OrMethod::Max,
+            "probor" => OrMethod::Probor,
+            n => match custom.ors.get(n) {
+                Some(f) => OrMethod::Custom(CustomFn::new(n.into(), Some(f.clone()))),
+                None => return Err(unregistered(cx, e, "OR", n, "register_or")),
+            },
+        },
+    };
+    let imp = match unique(cx, sec, "ImpMethod")? {
+        None => {
+            if sugeno {
+                ImpMethod::Prod
+            } else {
+                ImpMethod::Min
+            }
+        }
+        Some(e) => match quoted(cx, e)? {
+            "min" => ImpMethod::Min,
+            "prod" => ImpMethod::Prod,
+            n => match custom.imps.get(n) {
+                Some(f) => ImpMethod::Custom(CustomFn::new(n.into(), Some(f.clone()))),
+                None if sugeno => ImpMethod::Custom(CustomFn::new(n.into(), None)),
+                None => return Err(unregistered(cx, e, "implication", n, "register_imp")),
+            },
+        },
+    };
+    let agg = match unique(cx, sec, "AggMethod")? {
+        None => {
+            if sugeno {
+                AggMethod::Sum
+            } else {
+                AggMethod::Max
+            }
+        }
+        Some(e) => match quoted(cx, e)? {
+            "max" => AggMethod::Max,
+            "probor" => AggMethod::Probor,
+            "sum" => AggMethod::Sum,
+            n => match custom.aggs.get(n) {
+                Some(f) => AggMethod::Custom(CustomFn::new(n.into(), Some(f.clone()))),
+                None if sugeno => AggMethod::Custom(CustomFn::new(n.into(), None)),
+                None => return Err(unregistered(cx, e, "aggregation", n, "register_agg")),
+            },
+        },
+    };
+    let defuzz = match unique(cx, sec, "DefuzzMethod")? {
+        None => {
+            if sugeno {
+                DefuzzMethod::Wtaver
+            } else {
+                DefuzzMethod::Centroid
+            }
+        }
+        Some(e) => {
+            let n = quoted(cx, e)?;
+            let bad = |reason: String| {
+                cx.at(
+                    e.line,
+                    FisErrorKind::BadValue {
+                        key: "DefuzzMethod".into(),
+                        reason,
+                    },
+                )
+            };
+            match (sugeno, n) {
+                (false, "centroid") => DefuzzMethod::Centroid,
+                (false, "bisector") => DefuzzMethod::Bisector,
+                (false, "mom") => DefuzzMethod::Mom,
+                (false, "som") => DefuzzMethod::Som,
+                (false, "lom") => DefuzzMethod::Lom,
+                (false, "wtaver" | "wtsum") => {
+                    return Err(bad(format!(
+                        "'{n}' is a Sugeno method; a Mamdani FIS needs centroid, bisector, mom, \
+                         som, lom or a registered custom defuzzifier"
+                    )));
+                }
+                (true, "wtaver") => DefuzzMethod::Wtaver,
+                (true, "wtsum") => DefuzzMethod::Wtsum,
+                (true, _) => {
+                    return Err(bad(format!(
+                        "a Sugeno FIS needs 'wtaver' or 'wtsum', found '{n}'"
+                    )));
+                }
+                (false, _) => match custom.defuzzes.get(n) {
+                    Some(f) => DefuzzMethod::Custom(CustomFn::new(n.into(), Some(f.clone()))),
+                    None => {
+                        return Err(unregistered(
+                            cx,
+                            e,
+                            "defuzzification",
+                            n,
+                            "register_defuzz",
+                        ));
+                    }
+                },
+            }
+        }
+    };
+    Ok(System {
+        name,
+        fis_type,
+        n_in,
+        n_in_line: ni.line,
+        n_out,
+        n_out_line: no.line,
+        n_rules,
+        and,
+        or,
+        imp,
+        agg,
+        defuzz,
+        _p: std::marker::PhantomData,
+    })
+}
+
+/// Splits `'name':'type',[params]` (spaces allowed around `:` and `,`).
+fn split_mf(v: &str) -> Result<(&str, &str, &str), String> {
+    let form = "expected MFk='name':'type',[params]";
+    let rest = v
+        .strip_prefix('\'')
+        .ok_or_else(|| format!("{form}: the MF name must be single-quoted"))?;
+    let (name, rest) = rest
+        .split_once('\'')
+        .ok_or_else(|| format!("{form}: unterminated MF name"))?;
+    let rest = rest
+        .trim_start()
+        .strip_prefix(':')
+        .ok_or_else(|| format!("{form}: missing ':' after the MF name"))?;
+    let rest = rest
+        .trim_start()
+        .strip_prefix('\'')
+        .ok_or_else(|| format!("{form}: the MF type must be single-quoted"))?;
+    let (ty, rest) = rest
+        .split_once('\'')
+        .ok_or_else(|| format!("{form}: unterminated MF type"))?;
+    let rest = rest
+        .trim_start()
+        .strip_prefix(',')
+        .ok_or_else(|| format!("{form}: missing ',' before the parameters"))?;
+    Ok((name, ty, rest.trim()))
+}
+
+fn is_mf_key(k: &str) -> bool {
+    k.len() > 2 && k.starts_with("MF") && k[2..].bytes().all(|b| b.is_ascii_digit())
+}
+
+fn parse_var(
+    cx: &Ctx,
+    sec: &Section,
+    output: bool,
+    sys: &System,
+    custom: &CustomFunctions,
+) -> Res<Variable> {
+    let label = sec.kind.label();
+    for e in &sec.entries {
+        match e.key.as_str() {
+            "Name" | "Range" | "NumMFs" => {
+                unique(cx, sec, &e.key)?;
+            }
+            k if is_mf_key(k) => {}
+            "LowerScale" | "LowerLag" | "UpperParameters" | "LowerParameters" => {
+                return Err(type2(cx, e.line, &format!("key '{}'", e.key)));
+            }
+            _ => {
+                return Err(cx.at(
+                    e.line,
+                    FisErrorKind::UnknownKey {
+                        section: label.clone(),
+                        key: e.key.clone(),
+                    },
+                ));
+            }
+        }
+    }
+    let name = quoted(cx, required(cx, sec, "Name")?)?.to_string();
+    let re = required(cx, sec, "Range")?;
+    let r = expr::eval_list(&re.value).map_err(|reason| {
+        cx.at(
+            re.line,
+            FisErrorKind::BadNumber {
+                text: clip(&re.value),
+                reason,
+            },
+        )
+    })?;
+    if r.len() != 2 {
+        return Err(cx.at(
+            re.line,
+            FisErrorKind::Count(format!(
+                "Range needs 2 numbers [lo hi], found {} in {}",
+                r.len(),
+                clip(&re.value)
+            )),
+        ));
+    }
+    for (i, v) in r.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(cx.at(
+                re.line,
+                FisErrorKind::NonFinite {
+                    what: format!("Range {} of [{label}]", if i == 0 { "lo" } else { "hi" }),
+                    value: *v,
+                },
+            ));
+        }
+    }
+    if r[0] > r[1] {
+        return Err(cx.at(
+            re.line,
+            FisErrorKind::BadValue {
+                key: "Range".into(),
+                reason: format!("lo = {} is greater than hi = {}", r[0], r[1]),
+            },
+        ));
+    }
+    let ne = required(cx, sec, "NumMFs")?;
+    let n_mfs = count(cx, ne)?;
+    let mf_entries: Vec<&Entry> = sec.entries.iter().filter(|e| is_mf_key(&e.key)).collect();
+    if mf_entries.len() != n_mfs {
+        let line = if mf_entries.len() > n_mfs {
+            mf_entries[n_mfs].line
+        } else {
+            ne.line
+        };
+        return Err(cx.at(
+            line,
+            FisErrorKind::Count(format!(
+                "[{label}] declares NumMFs={n_mfs} but has {} MF lines",
+                mf_entries.len()
+            )),
+        ));
+    }
+    let sugeno = sys.fis_type == FisType::Sugeno;
+    let mut mfs = Vec::with_capacity(n_mfs);
+    for e in mf_entries {
+        let (mname, ty, ptext) = split_mf(&e.value)
+            .map_err(|m| cx.at(e.line, FisErrorKind::Syntax(m)))?;
+        if let Some(close) = ptext.rfind(']') {
+            if !ptext[close + 1..].trim().is_empty() {
+                return Err(type2(
+                    cx,
+                    e.line,
+                    &format!(
+                        "extra fields after the parameters of MF '{mname}' ({})",
+                        clip(ptext[close + 1..].trim())
+                    ),
+                ));
+            }
+        }
+        let params = expr::eval_list(ptext).map_err(|reason| {
+            cx.at(
+                e.line,
+                FisErrorKind::BadNumber {
+                    text: clip(ptext),
+                    reason,
+                },
+            )
+        })?;
+        for (i, v) in params.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(cx.at(
+                    e.line,
+                    FisErrorKind::NonFinite {
+                        what: format!("parameter {} of MF '{mname}'", i + 1),
+                        value: *v,
+                    },
+                ));
+            }
+        }
+        let sug_kind = matches!(ty, "constant" | "linear");
+        let place_err = |reason: String| {
+            cx.at(
+                e.line,
+                FisErrorKind::BadValue {
+                    key: e.key.clone(),
+                    reason,
+                },
+            )
+        };
+        if sug_kind && !(output && sugeno) {
+            return Err(place_err(format!(
+                "MF '{mname}': '{ty}' is a Sugeno output type; not allowed {}",
+                if output {
+                    "in a Mamdani FIS"
+                } else {
+                    "for an input"
+                }
+            )));
+        }
+        if output && sugeno && !sug_kind {
+            return Err(place_err(format!(
+                "MF '{mname}': Sugeno outputs need 'constant' or 'linear' MFs, found '{ty}'"
+            )));
+        }
+        let kind = match MfKind::from_matlab(ty, &params, sys.n_in, custom) {
+            Ok(Some(k)) => k,
+            Ok(None) => {
+                return Err(unregistered(cx, e, "membership", ty, "register_mf"));
+            }
+            Err(reason) => {
+                let p: Vec<String> = params.iter().map(|v| v.to_string()).collect();
+                return Err(cx.at(
+                    e.line,
+                    FisErrorKind::InvalidMf {
+                        mf: mname.to_string(),
+                        mf_type: ty.to_string(),
+                        params: format!("[{}]", p.join(" ")),
+                        reason,
+                    },
+                ));
+            }
+        };
+        mfs.push(MembershipFunction {
+            name: mname.to_string(),
+            kind,
+        });
+    }
+    Ok(Variable {
+        name,
+        range: [r[0], r[1]],
+        mfs,
+    })
+}
+
+fn parse_rule(
+    cx: &Ctx,
+    line: usize,
+    text: &str,
+    inputs: &[Variable],
+    outputs: &[Variable],
+    sugeno: bool,
+) -> Res<Rule> {
+    let (ni, no) = (inputs.len(), outputs.len());
+    let cleaned: String = text
+        .chars()
+        .map(|c| if matches!(c, ',' | '(' | ')' | ':') { ' ' } else { c })
+        .collect();
+    let mut nums = Vec::with_capacity(ni + no + 2);
+    for tok in cleaned.split_whitespace() {
+        let ok_chars = tok
+            .bytes()
+            .all(|b| b.is_ascii_digit() || matches!(b, b'.' | b'e' | b'E' | b'+' | b'-'));
+        match tok.parse::<f64>() {
+            Ok(v) if ok_chars && v.is_finite() => nums.push(v),
+            _ => {
+                return Err(cx.at(
+                    line,
+                    FisErrorKind::BadNumber {
+                        text: clip(tok),
+                        reason: "rule fields must be plain numbers".into(),
+                    },
+                ));
+            }
+        }
+    }
+    if nums.len() != ni + no + 2 {
+        return Err(cx.at(
+            line,
+            FisErrorKind::Count(format!(
+                "rule '{}' has {} numbers; expected NumInputs + NumOutputs + 2 = {} \
+                 (antecedents, consequents, weight, connection)",
+                clip(text),
+                nums.len(),
+                ni + no + 2
+            )),
+        ));
+    }
+    let index = |v: f64, var: &Variable, what: &str, pos: usize| -> Res<i32> {
+        if v.fract() != 0.0 {
+            return Err(cx.at(
+                line,
+                FisErrorKind::InvalidRule(format!(
+                    "{what} {pos} is {v}: MF indices must be integers (fractional hedge \
+                     codes such as -2.3 are an Octave/fuzzylite extension, not MATLAB)"
+                )),
+            ));
+        }
+        let n = var.mfs.len();
+        if v.abs() > n as f64 {
+            return Err(cx.at(
+                line,
+                FisErrorKind::IndexOutOfRange(format!(
+                    "{what} {pos} ('{}') refers to MF {v}, but it has {n} MFs",
+                    var.name
+                )),
+            ));
+        }
+        Ok(v as i32)
+    };
+    let mut antecedent = Vec::with_capacity(ni);
+    for (i, var) in inputs.iter().enumerate() {
+        antecedent.push(index(nums[i], var, "input", i + 1)?);
+    }
+    let mut consequent = Vec::with_capacity(no);
+    for (j, var) in outputs.iter().enumerate() {
+        let k = index(nums[ni + j], var, "output", j + 1)?;
+        if sugeno && k < 0 {
+            return Err(cx.at(
+                line,
+                FisErrorKind::InvalidRule(format!(
+                    "output {} has a NOT (negative) consequent {k}, which a Sugeno FIS does not \
+                     allow",
+                    j + 1
+                )),
+            ));
+        }
+        consequent.push(k);
+    }
+    let weight = nums[ni + no];
+    if !(0.0..=1.0).contains(&weight) {
+        return Err(cx.at(
+            line,
+            FisErrorKind::InvalidRule(format!("weight {weight} is outside [0, 1]")),
+        ));
+    }
+    let c = nums[ni + no + 1];
+    let connection = if c == 1.0 {
+        Connection::And
+    } else if c == 2.0 {
+        Connection::Or
+    } else {
+        return Err(cx.at(
+            line,
+            FisErrorKind::InvalidRule(format!(
+                "connection must be 1 (AND) or 2 (OR), found {c}"
+            )),
+        ));
+    };
+    if antecedent.iter().all(|&k| k == 0) {
+        return Err(cx.at(
+            line,
+            FisErrorKind::InvalidRule(
+                "rule has no premise part (all antecedent indices are 0)".into(),
+            ),
+        ));
+    }
+    Ok(Rule {
+        antecedent,
+        consequent,
+        weight,
+        connection,
+    })
+}
+
+/// Parses `.fis` text.
+pub(crate) fn parse(text: &str, origin: &str, custom: &CustomFunctions) -> Res<Fis> {
+    let cx = Ctx { origin };
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let sections = split_sections(&cx, text)?;
+    if sections.is_empty() {
+        return Err(cx.err(None, FisErrorKind::Empty));
+    }
+    let sys_sec = sections
+        .iter()
+        .find(|s| s.kind == SecKind::System)
+        .ok_or_else(|| cx.at(sections[0].line, FisErrorKind::MissingSection("System".into())))?;
+    let sys = parse_system(&cx, sys_sec, custom)?;
+    for s in &sections {
+        let (k, n, what, l) = match s.kind {
+            SecKind::Input(k) => (k, sys.n_in, "NumInputs", sys.n_in_line),
+            SecKind::Output(k) => (k, sys.n_out, "NumOutputs", sys.n_out_line),
+            _ => continue,
+        };
+        if k > n {
+            return Err(cx.at(
+                s.line,
+                FisErrorKind::IndexOutOfRange(format!(
+                    "section [{}] but {what}={n} (line {l})",
+                    s.kind.label()
+                )),
+            ));
+        }
+    }
+    let find = |kind: SecKind, line: usize| {
+        sections
+            .iter()
+            .find(|s| s.kind == kind)
+            .ok_or_else(|| cx.at(line, FisErrorKind::MissingSection(kind.label())))
+    };
+    let mut inputs = Vec::with_capacity(sys.n_in.min(1024));
+    for k in 1..=sys.n_in {
+        let s = find(SecKind::Input(k), sys.n_in_line)?;
+        inputs.push(parse_var(&cx, s, false, &sys, custom)?);
+    }
+    let mut outputs = Vec::with_capacity(sys.n_out.min(1024));
+    for k in 1..=sys.n_out {
+        let s = find(SecKind::Output(k), sys.n_out_line)?;
+        outputs.push(parse_var(&cx, s, true, &sys, custom)?);
+    }
+    let rules_sec = find(SecKind::Rules, sys_sec.line)?;
+    let sugeno = sys.fis_type == FisType::Sugeno;
+    let mut rules = Vec::with_capacity(rules_sec.rule_lines.len());
+    for (line, t) in &rules_sec.rule_lines {
+        rules.push(parse_rule(&cx, *line, t, &inputs, &outputs, sugeno)?);
+    }
+    if let Some((n, line)) = sys.n_rules {
+        if n != rules.len() {
+            return Err(cx.at(
+                line,
+                FisErrorKind::Count(format!(
+                    "NumRules={n} but [Rules] (line {}) has {} rule lines",
+                    rules_sec.line,
+                    rules.len()
+                )),
+            ));
+        }
+    }
+    Ok(Fis {
+        name: sys.name,
+        fis_type: sys.fis_type,
+        and_method: sys.and,
+        or_method: sys.or,
+        imp_method: sys.imp,
+        agg_method: sys.agg,
+        defuzz_method: sys.defuzz,
+        inputs,
+        outputs,
+        rules,
+    })
+}

@@ -1,0 +1,1046 @@
+//! The plugin's JSON configuration: discovery, parsing, validation and IUFC/RUFC overrides.
+//!
+//! All quantities are SI (m, s, N, N/m, N·s/m, kg, rad). Positions of the lower platforms'
+//! joints are in FRA; positions on the hull (pad centre, pad joints) are in the structure's
+//! definition coordinates (AQWA Deck 1), which coincide with FRA at the definition position.
+//! Relative paths inside the file resolve from the configuration file's folder.
+//!
+//! Discovery order (first hit wins; the event log records which one was used):
+//! 1. the file named by the environment variable `FUZZYMOOR_CONFIG` (an error if it is missing);
+//! 2. `fuzzymoor.json` in the working directory (AQWA runs in the `.DAT`'s folder);
+//! 3. `fuzzymoor.json` beside the `.DAT` named on the process's command line;
+//! 4. `fuzzymoor.json` beside the plugin library itself.
+
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::error::PluginError;
+
+/// File name looked for in the working directory, beside the `.DAT` and beside the library.
+pub const CONFIG_FILE_NAME: &str = "fuzzymoor.json";
+/// Environment variable naming the configuration file explicitly.
+pub const CONFIG_ENV: &str = "FUZZYMOOR_CONFIG";
+/// Largest number of drive legs per platform (fixed-size buffers keep MODE 1 allocation-free).
+pub const MAX_LEGS: usize = 12;
+
+/// Where the configuration search looks. [`ConfigSearch::from_process`] fills it from the
+/// running process; tests build it by hand.
+#[derive(Debug, Clone, Default)]
+pub struct ConfigSearch {
+    /// Value of `FUZZYMOOR_CONFIG`, if set.
+    pub env_path: Option<PathBuf>,
+    /// The working directory.
+    pub working_dir: Option<PathBuf>,
+    /// The process's command-line arguments (searched for a `*.dat` file).
+    pub args: Vec<OsString>,
+    /// The folder holding the plugin library (`.so`/`.dll`).
+    pub library_dir: Option<PathBuf>,
+}
+
+impl ConfigSearch {
+    /// Search locations of the running process; `library_dir` comes from the ABI layer.
+    #[must_use]
+    pub fn from_process(library_dir: Option<PathBuf>) -> Self {
+        Self {
+            env_path: std::env::var_os(CONFIG_ENV)
+                .filter(|v| !v.is_empty())
+                .map(PathBuf::from),
+            working_dir: std::env::current_dir().ok(),
+            args: std::env::args_os().collect(),
+            library_dir,
+        }
+    }
+
+    /// Finds and loads the configuration, trying the locations in the documented order.
+    ///
+    /// # Errors
+    /// [`PluginError::ConfigNotFound`] when no location has the file; read, parse and
+    /// validation errors of the file that was found.
+    pub fn load(&self) -> Result<LoadedConfig, PluginError> {
+        if let Some(p) = &self.env_path {
+            if !p.is_file() {
+                return Err(PluginError::ConfigIo {
+                    path: p.clone(),
+                    source: std::io::Error::new(
+                        std::io::ErrorKind::NotFound,
+                        format!("named by {CONFIG_ENV} but not found"),
+                    ),
+                });
+            }
+            return LoadedConfig::read(p, ConfigSource::Environment);
+        }
+        let mut tried = Vec::new();
+        let mut candidates: Vec<(PathBuf, ConfigSource)> = Vec::new();
+        if let Some(wd) = &self.working_dir {
+            candidates.push((wd.join(CONFIG_FILE_NAME), ConfigSource::WorkingDir));
+        }
+        for a in self.args.iter().skip(1) {
+            let p = Path::new(a);
+            let is_dat = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("dat"));
+            if is_dat {
+                let p = if p.is_absolute() {
+                    p.to_path_buf()
+                } else if let Some(wd) = &self.working_dir {
+                    wd.join(p)
+                } else {
+                    p.to_path_buf()
+                };
+                if let Some(dir) = p.parent() {
+                    candidates.push((dir.join(CONFIG_FILE_NAME), ConfigSource::BesideDat));
+                }
+            }
+        }
+        if let Some(ld) = &self.library_dir {
+            candidates.push((ld.join(CONFIG_FILE_NAME), ConfigSource::BesideLibrary));
+        }
+        for (p, src) in candidates {
+            if p.is_file() {
+                return LoadedConfig::read(&p, src);
+            }
+            tried.push(p.display().to_string());
+        }
+        if tried.is_empty() {
+            tried.push(format!("{CONFIG_ENV} unset, no working directory"));
+        }
+        Err(PluginError::ConfigNotFound {
+            tried: tried.join("; "),
+        })
+    }
+}
+
+/// Which discovery rule found the configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConfigSource {
+    /// `FUZZYMOOR_CONFIG`.
+    Environment,
+    /// `./fuzzymoor.json`.
+    WorkingDir,
+    /// Beside the `.DAT` named on the command line.
+    BesideDat,
+    /// Beside the plugin library.
+    BesideLibrary,
+    /// Given directly by a caller (tests, harness).
+    Explicit,
+}
+
+impl std::fmt::Display for ConfigSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Environment => "environment variable FUZZYMOOR_CONFIG",
+            Self::WorkingDir => "working directory",
+            Self::BesideDat => "beside the .DAT on the command line",
+            Self::BesideLibrary => "beside the plugin library",
+            Self::Explicit => "given explicitly",
+        })
+    }
+}
+
+/// A parsed and validated configuration with its origin.
+#[derive(Debug, Clone)]
+pub struct LoadedConfig {
+    /// The configuration file.
+    pub path: PathBuf,
+    /// Its folder (base of relative paths).
+    pub dir: PathBuf,
+    /// How it was found.
+    pub source: ConfigSource,
+    /// The content.
+    pub config: Config,
+}
+
+impl LoadedConfig {
+    /// Reads, parses and validates one configuration file.
+    ///
+    /// # Errors
+    /// [`PluginError::ConfigIo`], [`PluginError::ConfigParse`], [`PluginError::ConfigInvalid`].
+    pub fn read(path: &Path, source: ConfigSource) -> Result<Self, PluginError> {
+        let text = std::fs::read_to_string(path).map_err(|e| PluginError::ConfigIo {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        Self::parse(&text, path, source)
+    }
+
+    /// Parses and validates configuration text; `path` names it in errors and gives the base
+    /// folder of relative paths.
+    ///
+    /// # Errors
+    /// [`PluginError::ConfigParse`] (with line and column), [`PluginError::ConfigInvalid`].
+    pub fn parse(text: &str, path: &Path, source: ConfigSource) -> Result<Self, PluginError> {
+        let config: Config = serde_json::from_str(text).map_err(|e| PluginError::ConfigParse {
+            path: path.to_path_buf(),
+            line: e.line(),
+            column: e.column(),
+            message: strip_position(&e.to_string()),
+        })?;
+        let dir = path
+            .parent()
+            .map(|p| {
+                if p.as_os_str().is_empty() {
+                    PathBuf::from(".")
+                } else {
+                    p.to_path_buf()
+                }
+            })
+            .unwrap_or_else(|| PathBuf::from("."));
+        let loaded = Self {
+            path: path.to_path_buf(),
+            dir,
+            source,
+            config,
+        };
+        loaded.config.validate(&loaded.path)?;
+        Ok(loaded)
+    }
+
+    /// Resolves a path from the file against the configuration's folder.
+    #[must_use]
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.dir.join(p)
+        }
+    }
+}
+
+/// serde_json appends " at line L column C"; the error type carries them separately.
+fn strip_position(s: &str) -> String {
+    match s.rfind(" at line ") {
+        Some(i) => s[..i].to_string(),
+        None => s.to_string(),
+    }
+}
+
+/// Root of `fuzzymoor.json`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Free-text notes (ignored by the plugin; used to document sizing in the file itself).
+    #[serde(default)]
+    pub notes: Vec<String>,
+    /// The controller: FIS or constant levels, SD/rate definition, coefficient ranges.
+    #[serde(default)]
+    pub controller: ControllerConfig,
+    /// Balance pose tracking.
+    #[serde(default)]
+    pub balance: BalanceConfig,
+    /// Time over which forces ramp in from 0 to 100 % after MODE 0 and after a re-attach (s);
+    /// 0 switches the ramp off. Default 20 s: AQWA-Librium's equilibrium does not include DLL
+    /// forces, so a start-up transient is expected (spec aqwa-user-force.md §2, §6 item 10).
+    #[serde(default = "default_ramp")]
+    pub ramp_time: f64,
+    /// Physical limits active (leg force saturation, stroke and holding-capacity release).
+    /// `false` keeps the force linear (used to verify the spring-damper); alarms still report.
+    #[serde(default = "default_true")]
+    pub limits: bool,
+    /// Alarm thresholds.
+    #[serde(default)]
+    pub alarms: AlarmConfig,
+    /// Return the moving platforms' mass in ADDMASS (default off; spec §6 item 7).
+    #[serde(default)]
+    pub add_mass: bool,
+    /// Log files.
+    #[serde(default)]
+    pub log: LogConfig,
+    /// The platform units (at least one).
+    pub platforms: Vec<PlatformConfig>,
+}
+
+fn default_ramp() -> f64 {
+    20.0
+}
+fn default_true() -> bool {
+    true
+}
+
+/// How the FIS outputs become coefficients.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerMode {
+    /// Evaluate the `.fis` every call.
+    Fis,
+    /// Fixed levels `damp_level` / `resilience_level` (the "passive" reference).
+    Constant,
+}
+
+/// Which deviation of the pad feeds the SD input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DeviationKind {
+    /// Norm of the pad centre's translational deviation (default).
+    Translation,
+    /// |deviation| along FRA X (surge direction).
+    X,
+    /// |deviation| along FRA Y (sway direction, toward the quay).
+    Y,
+    /// |deviation| along FRA Z (heave).
+    Z,
+    /// Norm of the structure's Euler-angle deviation (rad) over `allowable_rotation`.
+    Rotation,
+}
+
+/// Controller settings.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerConfig {
+    /// `"fis"` or `"constant"`.
+    pub mode: ControllerMode,
+    /// The `.fis` file (relative to the configuration's folder).
+    pub fis: PathBuf,
+    /// Output sample points of the Mamdani defuzzifier (MATLAB default 101).
+    pub fis_points: usize,
+    /// Name of the FIS input fed with SD.
+    pub input_sd: String,
+    /// Name of the FIS input fed with rate.
+    pub input_rate: String,
+    /// Name of the FIS output mapped to leg damping.
+    pub output_damping: String,
+    /// Name of the FIS output mapped to leg stiffness.
+    pub output_stiffness: String,
+    /// Constant mode: damping level in [0, 1].
+    pub damp_level: f64,
+    /// Constant mode: stiffness (resilience) level in [0, 1].
+    pub resilience_level: f64,
+    /// SD definition.
+    pub deviation: DeviationKind,
+    /// Pad excursion giving SD = 1 (m).
+    pub allowable_excursion: f64,
+    /// Rotation giving SD = 1 for `deviation = "rotation"` (rad).
+    pub allowable_rotation: f64,
+    /// rate = d(SD)/dt × this time scale (s); rate = ±1 is the FIS's full range.
+    pub rate_time_scale: f64,
+    /// Leg damping at level 0 and level 1, [c_min, c_max] (N·s/m).
+    pub damping_range: [f64; 2],
+    /// Leg stiffness at level 0 and level 1, [k_min, k_max] (N/m).
+    pub stiffness_range: [f64; 2],
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        Self {
+            mode: ControllerMode::Fis,
+            fis: PathBuf::from("active_mooring_5x5.fis"),
+            fis_points: 101,
+            input_sd: "SD".into(),
+            input_rate: "rate".into(),
+            output_damping: "Damp".into(),
+            output_stiffness: "Resilience".into(),
+            damp_level: 0.5,
+            resilience_level: 0.5,
+            deviation: DeviationKind::Translation,
+            // SD = 1 ("big") at 0.6 m: 80 % of the default 0.75 m stroke, inside the ±0.5–1.0 m
+            // stroke range of hydro-model.md §4.2.
+            allowable_excursion: 0.6,
+            // 2° = PIANC WG24 (1995) roll/pitch/yaw limit for gas tankers (hydro-model.md §4.1).
+            allowable_rotation: 2.0_f64.to_radians(),
+            // rate = 1 at 0.3 m/s pad speed with the default 0.6 m excursion (PIANC 1995
+            // velocity criteria 0.3–0.6 m/s, hydro-model.md §4.1): 0.6 m / 0.3 m/s = 2 s.
+            rate_time_scale: 2.0,
+            // Sized for the default hexapod (Σu_y² = 5.02 along the pad normal) and the 300 kN
+            // pad (hydro-model.md §4.2): k_max·5.02·0.6 m = 196 kN = 65 % of the capacity at
+            // SD = 1, below the 70 % alarm; c_max·5.02·0.3 m/s = 90 kN. See fis/lng_berth.json.
+            damping_range: [5.0e3, 6.0e4],
+            stiffness_range: [1.0e4, 6.5e4],
+        }
+    }
+}
+
+/// Balance pose settings.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct BalanceConfig {
+    /// Time constant (s) of a first-order filter moving the balance pose toward the actual
+    /// pose (tide and draft changes during cargo transfer); 0 = fixed balance pose.
+    pub time_constant: f64,
+}
+
+/// Alarm thresholds as fractions of the capacity (stroke, leg force, pad holding).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AlarmConfig {
+    /// First-stage alarm (default 0.7, hydro-model.md §4.2).
+    pub warning: f64,
+    /// Second-stage alarm (default 0.9, hydro-model.md §4.2).
+    pub critical: f64,
+}
+
+impl Default for AlarmConfig {
+    fn default() -> Self {
+        Self {
+            warning: 0.7,
+            critical: 0.9,
+        }
+    }
+}
+
+/// Log settings.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LogConfig {
+    /// Folder for the log files (relative to the configuration's folder).
+    pub dir: PathBuf,
+    /// File-name prefix; files are `<prefix>-<UTC date-time>-p<pid>-<n>.{events.log,csv,diag.csv}`.
+    pub prefix: String,
+    /// Write the per-step CSV (STAGE 1 only).
+    pub csv: bool,
+    /// Write one CSV row every `decimation` committed steps (≥ 1).
+    pub decimation: u32,
+    /// Diagnostic mode: log every call's raw arguments.
+    pub diagnostic: bool,
+}
+
+impl Default for LogConfig {
+    fn default() -> Self {
+        Self {
+            dir: PathBuf::from("."),
+            prefix: "fuzzymoor".into(),
+            csv: true,
+            decimation: 1,
+            diagnostic: false,
+        }
+    }
+}
+
+/// Passive friction of the auxiliary branches, lumped along each drive leg's axis.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FrictionConfig {
+    /// Coulomb friction force per leg (N); 0 = off.
+    pub force: f64,
+    /// Velocity scale of the smooth Coulomb law `F·tanh(L̇/v)` (m/s).
+    pub velocity: f64,
+}
+
+impl Default for FrictionConfig {
+    fn default() -> Self {
+        // Assumption (no source found): 2 kN per branch, ~2 % of the leg capacity, a usual
+        // order for hydraulic cylinder seal friction.
+        Self {
+            force: 2.0e3,
+            velocity: 0.01,
+        }
+    }
+}
+
+/// Suction pad.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PadConfig {
+    /// Suction holding capacity normal to the hull (N). Default 300 kN, the middle of
+    /// hydro-model.md §4.2's 200–400 kN.
+    pub normal_capacity: f64,
+    /// Friction coefficient pad–hull for the shear capacity (hydro-model.md §4.2: 0.5–0.7).
+    pub friction_coefficient: f64,
+    /// Time after a release before the pad re-attaches (s); negative = never. Re-attachment
+    /// also needs every leg within the warning fraction of its stroke; the pad then grips at
+    /// the current pose (new balance pose) and the force ramps in again.
+    /// Default 30 s: "moor in ~30 s" (MoorMaster, hydro-model.md §4.2).
+    pub reattach_delay: f64,
+}
+
+impl Default for PadConfig {
+    fn default() -> Self {
+        Self {
+            normal_capacity: 3.0e5,
+            friction_coefficient: 0.6,
+            reattach_delay: 30.0,
+        }
+    }
+}
+
+/// One platform unit: a hexapod of drive legs between the quay and a suction pad on the hull.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformConfig {
+    /// Name used in logs, e.g. "#1".
+    pub name: String,
+    /// AQWA structure number (1-based) holding the pad.
+    #[serde(default = "default_structure")]
+    pub structure: i64,
+    /// Pad centre on the hull, definition coordinates (m).
+    pub pad_centre: [f64; 3],
+    /// Unit hull normal at the pad pointing from the hull toward the quay (definition axes).
+    pub pad_normal: [f64; 3],
+    /// Explicit upper (pad) joints, definition coordinates (m); with `base_joints`.
+    #[serde(default)]
+    pub pad_joints: Option<Vec<[f64; 3]>>,
+    /// Explicit lower (quay) joints in FRA (m); leg i joins `base_joints[i]` to `pad_joints[i]`.
+    #[serde(default)]
+    pub base_joints: Option<Vec<[f64; 3]>>,
+    /// Generated hexapod: distance from pad plane to base plane along the normal (m).
+    /// Default 3 m: the hull–quay gap of the seed paper §4.2.
+    #[serde(default = "default_height")]
+    pub height: f64,
+    /// Generated hexapod: radius of the pad joint circle (m).
+    #[serde(default = "default_pad_radius")]
+    pub pad_radius: f64,
+    /// Generated hexapod: radius of the base joint circle (m).
+    #[serde(default = "default_base_radius")]
+    pub base_radius: f64,
+    /// Generated hexapod: angular spacing of the two joints of a pair on the pad (deg).
+    #[serde(default = "default_spread")]
+    pub pad_spread_deg: f64,
+    /// Generated hexapod: angular spacing of the two joints of a pair on the base (deg).
+    #[serde(default = "default_spread")]
+    pub base_spread_deg: f64,
+    /// Stroke limit ± from mid-stroke (m). Default 0.75 m (hydro-model.md §4.2: ±0.5–1.0 m).
+    #[serde(default = "default_stroke")]
+    pub stroke_limit: f64,
+    /// Axial force capacity of one drive leg (N); the force saturates there.
+    #[serde(default = "default_leg_capacity")]
+    pub leg_capacity: f64,
+    /// Passive friction of the auxiliary branches.
+    #[serde(default)]
+    pub friction: FrictionConfig,
+    /// Suction pad.
+    #[serde(default)]
+    pub pad: PadConfig,
+    /// Moving (upper platform + pad) mass returned in ADDMASS when `add_mass` is on (kg).
+    #[serde(default = "default_moving_mass")]
+    pub moving_mass: f64,
+    /// Balance pose of the structure (X, Y, Z, RX, RY, RZ in FRA, m and rad); default: the
+    /// POSITION at MODE 0.
+    #[serde(default)]
+    pub balance_pose: Option<[f64; 6]>,
+}
+
+fn default_structure() -> i64 {
+    1
+}
+fn default_height() -> f64 {
+    3.0
+}
+fn default_pad_radius() -> f64 {
+    1.2
+}
+fn default_base_radius() -> f64 {
+    2.0
+}
+fn default_spread() -> f64 {
+    20.0
+}
+fn default_stroke() -> f64 {
+    0.75
+}
+fn default_leg_capacity() -> f64 {
+    // Default hexapod, k_max = 65 kN/m at the 0.75 m stroke limit: 49 kN, plus c_max =
+    // 60 kN·s/m at 0.3 m/s × 0.914 (leg cosine): 16 kN → 65 kN peak; 100 kN leaves margin and
+    // 6 legs (548 kN along the normal) exceed the 300 kN pad, so the pad, not a leg, limits.
+    1.0e5
+}
+fn default_moving_mass() -> f64 {
+    // Assumption (no source found): upper platform + pad of a 300 kN unit, 10 t.
+    1.0e4
+}
+
+impl PlatformConfig {
+    /// Leg joints `(pad joint in definition coordinates, base joint in FRA)`, generated for a
+    /// standard hexapod when no explicit joints are given.
+    ///
+    /// Generated layout: three joint pairs on each circle; pad pairs centred at 0°, 120°, 240°,
+    /// base pairs offset by 60°, each leg joining a pad joint to the nearer joint of the
+    /// neighbouring base pair (the classic Stewart zig-zag). Angles are measured in the pad
+    /// plane from `t1 = normalise(n × Z)` (X for a port-side pad, n = +Y) toward `t2 = t1 × n`.
+    #[must_use]
+    pub fn joints(&self) -> Vec<([f64; 3], [f64; 3])> {
+        if let (Some(p), Some(b)) = (&self.pad_joints, &self.base_joints) {
+            return p.iter().copied().zip(b.iter().copied()).collect();
+        }
+        let n = normalise(self.pad_normal);
+        let mut t1 = cross(n, [0.0, 0.0, 1.0]);
+        if norm(t1) < 1e-6 {
+            t1 = cross(n, [1.0, 0.0, 0.0]);
+        }
+        let t1 = normalise(t1);
+        let t2 = cross(t1, n);
+        let c = self.pad_centre;
+        let base_c = [
+            c[0] + self.height * n[0],
+            c[1] + self.height * n[1],
+            c[2] + self.height * n[2],
+        ];
+        let on_circle = |centre: [f64; 3], r: f64, deg: f64| {
+            let (s, co) = deg.to_radians().sin_cos();
+            [
+                centre[0] + r * (co * t1[0] + s * t2[0]),
+                centre[1] + r * (co * t1[1] + s * t2[1]),
+                centre[2] + r * (co * t1[2] + s * t2[2]),
+            ]
+        };
+        let (sp, sb) = (self.pad_spread_deg / 2.0, self.base_spread_deg / 2.0);
+        // Leg 2k joins pad angle φ_k + sp to base angle φ_k + 60° − sb; leg 2k+1 joins
+        // φ_k − sp to φ_k − 60° + sb.
+        let mut out = Vec::with_capacity(6);
+        for k in 0..3 {
+            let phi = 120.0 * f64::from(k);
+            out.push((
+                on_circle(c, self.pad_radius, phi + sp),
+                on_circle(base_c, self.base_radius, phi + 60.0 - sb),
+            ));
+            out.push((
+                on_circle(c, self.pad_radius, phi - sp),
+                on_circle(base_c, self.base_radius, phi - 60.0 + sb),
+            ));
+        }
+        out
+    }
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn norm(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+fn normalise(a: [f64; 3]) -> [f64; 3] {
+    let l = norm(a);
+    [a[0] / l, a[1] / l, a[2] / l]
+}
+
+impl Config {
+    /// Checks every value against its documented range.
+    ///
+    /// # Errors
+    /// [`PluginError::ConfigInvalid`] naming the key.
+    pub fn validate(&self, path: &Path) -> Result<(), PluginError> {
+        let bad = |key: String, message: String| PluginError::ConfigInvalid {
+            path: path.to_path_buf(),
+            key,
+            message,
+        };
+        let pos = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(
+                    key.into(),
+                    format!("must be a finite number > 0, got {v}"),
+                ))
+            }
+        };
+        let nonneg = |key: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(bad(
+                    key.into(),
+                    format!("must be a finite number >= 0, got {v}"),
+                ))
+            }
+        };
+        let unit = |key: &str, v: f64| {
+            if (0.0..=1.0).contains(&v) {
+                Ok(())
+            } else {
+                Err(bad(key.into(), format!("must be in [0, 1], got {v}")))
+            }
+        };
+        let c = &self.controller;
+        unit("controller.damp_level", c.damp_level)?;
+        unit("controller.resilience_level", c.resilience_level)?;
+        pos("controller.allowable_excursion", c.allowable_excursion)?;
+        pos("controller.allowable_rotation", c.allowable_rotation)?;
+        pos("controller.rate_time_scale", c.rate_time_scale)?;
+        if !(2..=100_000).contains(&c.fis_points) {
+            return Err(bad(
+                "controller.fis_points".into(),
+                format!("must be in 2..=100000, got {}", c.fis_points),
+            ));
+        }
+        for (key, r) in [
+            ("controller.damping_range", c.damping_range),
+            ("controller.stiffness_range", c.stiffness_range),
+        ] {
+            nonneg(key, r[0])?;
+            nonneg(key, r[1])?;
+            if r[1] < r[0] {
+                return Err(bad(key.into(), format!("max {} < min {}", r[1], r[0])));
+            }
+        }
+        nonneg("balance.time_constant", self.balance.time_constant)?;
+        nonneg("ramp_time", self.ramp_time)?;
+        let a = &self.alarms;
+        if !(a.warning > 0.0 && a.warning <= a.critical && a.critical <= 1.0) {
+            return Err(bad(
+                "alarms".into(),
+                format!(
+                    "need 0 < warning <= critical <= 1, got {} / {}",
+                    a.warning, a.critical
+                ),
+            ));
+        }
+        if self.log.decimation == 0 {
+            return Err(bad("log.decimation".into(), "must be >= 1".into()));
+        }
+        if self.log.prefix.is_empty()
+            || self
+                .log
+                .prefix
+                .chars()
+                .any(|ch| !(ch.is_ascii_alphanumeric() || "-_.".contains(ch)))
+        {
+            return Err(bad(
+                "log.prefix".into(),
+                "must be non-empty ASCII letters, digits, '-', '_' or '.'".into(),
+            ));
+        }
+        if self.platforms.is_empty() {
+            return Err(bad(
+                "platforms".into(),
+                "at least one platform needed".into(),
+            ));
+        }
+        for (i, p) in self.platforms.iter().enumerate() {
+            let k = |s: &str| format!("platforms[{i}].{s}");
+            if p.structure < 1 {
+                return Err(bad(
+                    k("structure"),
+                    format!("must be >= 1, got {}", p.structure),
+                ));
+            }
+            for (name, v) in [("pad_centre", p.pad_centre), ("pad_normal", p.pad_normal)] {
+                if v.iter().any(|x| !x.is_finite()) {
+                    return Err(bad(k(name), "must be finite".into()));
+                }
+            }
+            if norm(p.pad_normal) < 1e-9 {
+                return Err(bad(k("pad_normal"), "must be a non-zero vector".into()));
+            }
+            match (&p.pad_joints, &p.base_joints) {
+                (None, None) => {
+                    pos(&k("height"), p.height)?;
+                    pos(&k("pad_radius"), p.pad_radius)?;
+                    pos(&k("base_radius"), p.base_radius)?;
+                    nonneg(&k("pad_spread_deg"), p.pad_spread_deg)?;
+                    nonneg(&k("base_spread_deg"), p.base_spread_deg)?;
+                    if p.pad_spread_deg >= 120.0 || p.base_spread_deg >= 120.0 {
+                        return Err(bad(k("pad_spread_deg"), "spreads must be < 120°".into()));
+                    }
+                }
+                (Some(pj), Some(bj)) => {
+                    if pj.len() != bj.len() || pj.is_empty() || pj.len() > MAX_LEGS {
+                        return Err(bad(
+                            k("pad_joints"),
+                            format!(
+                                "pad_joints ({}) and base_joints ({}) need the same length in 1..={MAX_LEGS}",
+                                pj.len(),
+                                bj.len()
+                            ),
+                        ));
+                    }
+                    if pj.iter().chain(bj.iter()).flatten().any(|x| !x.is_finite()) {
+                        return Err(bad(
+                            k("pad_joints"),
+                            "joint coordinates must be finite".into(),
+                        ));
+                    }
+                }
+                _ => {
+                    return Err(bad(
+                        k("pad_joints"),
+                        "give both pad_joints and base_joints, or neither".into(),
+                    ));
+                }
+            }
+            for (j, (pj, bj)) in p.joints().iter().enumerate() {
+                let d = [bj[0] - pj[0], bj[1] - pj[1], bj[2] - pj[2]];
+                if norm(d) < 1e-3 {
+                    return Err(bad(
+                        k(&format!("leg {}", j + 1)),
+                        "pad and base joints coincide (leg length < 1 mm)".into(),
+                    ));
+                }
+            }
+            pos(&k("stroke_limit"), p.stroke_limit)?;
+            pos(&k("leg_capacity"), p.leg_capacity)?;
+            nonneg(&k("friction.force"), p.friction.force)?;
+            pos(&k("friction.velocity"), p.friction.velocity)?;
+            pos(&k("pad.normal_capacity"), p.pad.normal_capacity)?;
+            pos(&k("pad.friction_coefficient"), p.pad.friction_coefficient)?;
+            if !p.pad.reattach_delay.is_finite() {
+                return Err(bad(k("pad.reattach_delay"), "must be finite".into()));
+            }
+            nonneg(&k("moving_mass"), p.moving_mass)?;
+            if let Some(b) = p.balance_pose
+                && b.iter().any(|x| !x.is_finite())
+            {
+                return Err(bad(k("balance_pose"), "must be finite".into()));
+            }
+        }
+        Ok(())
+    }
+
+    /// Applies the IUFC/RUFC overrides (AQWA sends 0 for undefined parameters, so 0 always
+    /// means "use the configuration"). Returns the array names and 1-based indices of non-zero
+    /// entries that are not documented overrides (reported as warnings in the event log).
+    ///
+    /// | entry | meaning | values |
+    /// |---|---|---|
+    /// | I_CONTROL(1) | controller mode | 1 = fis, 2 = constant |
+    /// | I_CONTROL(2) | CSV decimation | ≥ 1 |
+    /// | I_CONTROL(3) | diagnostic log | 1 = on, 2 = off |
+    /// | I_CONTROL(4) | per-step CSV | 1 = on, 2 = off |
+    /// | I_CONTROL(5) | ADDMASS of moving platforms | 1 = on, 2 = off |
+    /// | I_CONTROL(6) | physical limits | 1 = on, 2 = off |
+    /// | I_CONTROL(100) | panic self-test | 999 = panic at the next MODE 1 call |
+    /// | R_CONTROL(1) | ramp time (s) | > 0, or < 0 = ramp off |
+    /// | R_CONTROL(2) | constant damp level | (0, 1] |
+    /// | R_CONTROL(3) | constant resilience level | (0, 1] |
+    /// | R_CONTROL(4) | allowable excursion (m) | > 0 |
+    /// | R_CONTROL(5) | rate time scale (s) | > 0 |
+    /// | R_CONTROL(6) | c_max, leg damping at level 1 (N·s/m) | ≥ c_min |
+    /// | R_CONTROL(7) | k_max, leg stiffness at level 1 (N/m) | ≥ k_min |
+    /// | R_CONTROL(8) | balance time constant (s) | > 0, or < 0 = fixed |
+    /// | R_CONTROL(9) | pad normal capacity, all platforms (N) | > 0 |
+    /// | R_CONTROL(10) | stroke limit, all platforms (m) | > 0 |
+    ///
+    /// # Errors
+    /// [`PluginError::ControlOverride`] for an out-of-range documented entry.
+    pub fn apply_overrides(
+        &mut self,
+        i_control: &[i32; 100],
+        r_control: &[f64; 100],
+    ) -> Result<Vec<(&'static str, usize)>, PluginError> {
+        let ibad = |index: usize, message: &'static str| PluginError::ControlOverride {
+            array: "I_CONTROL",
+            index,
+            value: f64::from(i_control[index - 1]),
+            message,
+        };
+        let rbad = |index: usize, message: &'static str| PluginError::ControlOverride {
+            array: "R_CONTROL",
+            index,
+            value: r_control[index - 1],
+            message,
+        };
+        let on_off = |index: usize| -> Result<Option<bool>, PluginError> {
+            match i_control[index - 1] {
+                0 => Ok(None),
+                1 => Ok(Some(true)),
+                2 => Ok(Some(false)),
+                _ => Err(ibad(index, "expected 0 (config), 1 (on) or 2 (off)")),
+            }
+        };
+        match i_control[0] {
+            0 => {}
+            1 => self.controller.mode = ControllerMode::Fis,
+            2 => self.controller.mode = ControllerMode::Constant,
+            _ => return Err(ibad(1, "expected 0 (config), 1 (fis) or 2 (constant)")),
+        }
+        match i_control[1] {
+            0 => {}
+            d if d >= 1 => self.log.decimation = d.unsigned_abs(),
+            _ => return Err(ibad(2, "decimation must be >= 1")),
+        }
+        if let Some(v) = on_off(3)? {
+            self.log.diagnostic = v;
+        }
+        if let Some(v) = on_off(4)? {
+            self.log.csv = v;
+        }
+        if let Some(v) = on_off(5)? {
+            self.add_mass = v;
+        }
+        if let Some(v) = on_off(6)? {
+            self.limits = v;
+        }
+        if i_control[99] != 0 && i_control[99] != PANIC_SELF_TEST {
+            return Err(ibad(100, "expected 0 or 999 (panic self-test)"));
+        }
+        let r = |i: usize| r_control[i - 1];
+        if r(1) > 0.0 {
+            self.ramp_time = r(1);
+        } else if r(1) < 0.0 {
+            self.ramp_time = 0.0;
+        }
+        for (i, target) in [
+            (2, &mut self.controller.damp_level),
+            (3, &mut self.controller.resilience_level),
+        ] {
+            if r(i) != 0.0 {
+                if !(r(i) > 0.0 && r(i) <= 1.0) {
+                    return Err(rbad(i, "level must be in (0, 1]"));
+                }
+                *target = r(i);
+            }
+        }
+        for (i, target) in [
+            (4, &mut self.controller.allowable_excursion),
+            (5, &mut self.controller.rate_time_scale),
+        ] {
+            if r(i) != 0.0 {
+                if r(i) <= 0.0 {
+                    return Err(rbad(i, "must be > 0"));
+                }
+                *target = r(i);
+            }
+        }
+        if r(6) != 0.0 {
+            if r(6) < self.controller.damping_range[0] {
+                return Err(rbad(6, "c_max must be >= c_min of the configuration"));
+            }
+            self.controller.damping_range[1] = r(6);
+        }
+        if r(7) != 0.0 {
+            if r(7) < self.controller.stiffness_range[0] {
+                return Err(rbad(7, "k_max must be >= k_min of the configuration"));
+            }
+            self.controller.stiffness_range[1] = r(7);
+        }
+        if r(8) > 0.0 {
+            self.balance.time_constant = r(8);
+        } else if r(8) < 0.0 {
+            self.balance.time_constant = 0.0;
+        }
+        if r(9) != 0.0 {
+            if r(9) <= 0.0 {
+                return Err(rbad(9, "must be > 0"));
+            }
+            for p in &mut self.platforms {
+                p.pad.normal_capacity = r(9);
+            }
+        }
+        if r(10) != 0.0 {
+            if r(10) <= 0.0 {
+                return Err(rbad(10, "must be > 0"));
+            }
+            for p in &mut self.platforms {
+                p.stroke_limit = r(10);
+            }
+        }
+        let mut unused = Vec::new();
+        for (i, v) in i_control.iter().enumerate() {
+            if *v != 0 && !(i < 6 || i == 99) {
+                unused.push(("I_CONTROL", i + 1));
+            }
+        }
+        for (i, v) in r_control.iter().enumerate() {
+            if *v != 0.0 && i >= 10 {
+                unused.push(("R_CONTROL", i + 1));
+            }
+        }
+        Ok(unused)
+    }
+}
+
+/// `I_CONTROL(100)` value that makes the next MODE 1 call panic (tests the panic boundary).
+pub const PANIC_SELF_TEST: i32 = 999;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MIN: &str =
+        r##"{"platforms":[{"name":"#1","pad_centre":[0,25,3],"pad_normal":[0,1,0]}]}"##;
+
+    #[test]
+    fn defaults_and_generated_hexapod() {
+        let c = LoadedConfig::parse(MIN, Path::new("/x/fuzzymoor.json"), ConfigSource::Explicit)
+            .unwrap();
+        assert_eq!(c.dir, Path::new("/x"));
+        let j = c.config.platforms[0].joints();
+        assert_eq!(j.len(), 6);
+        for (p, b) in &j {
+            assert!(
+                (p[1] - 25.0).abs() < 1e-12,
+                "pad joints on the hull plane y = 25"
+            );
+            assert!(
+                (b[1] - 28.0).abs() < 1e-12,
+                "base joints 3 m further toward the quay"
+            );
+        }
+        assert_eq!(c.resolve(Path::new("a.fis")), Path::new("/x/a.fis"));
+    }
+
+    #[test]
+    fn parse_error_names_line_and_column() {
+        let text = "{\n  \"platforms\": [],\n  \"bogus\": 1\n}";
+        let e = LoadedConfig::parse(text, Path::new("c.json"), ConfigSource::Explicit).unwrap_err();
+        match &e {
+            PluginError::ConfigParse { line, .. } => assert_eq!(*line, 3),
+            other => panic!("unexpected {other}"),
+        }
+        assert!(e.to_string().starts_with("c.json:3:"), "{e}");
+    }
+
+    #[test]
+    fn invalid_value_names_key() {
+        let text = MIN.replace(
+            "\"pad_normal\":[0,1,0]",
+            "\"pad_normal\":[0,1,0],\"stroke_limit\":-1",
+        );
+        let e =
+            LoadedConfig::parse(&text, Path::new("c.json"), ConfigSource::Explicit).unwrap_err();
+        assert!(e.to_string().contains("platforms[0].stroke_limit"), "{e}");
+        assert_eq!(e.code(), 104);
+    }
+
+    #[test]
+    fn overrides_zero_means_config() {
+        let mut c = LoadedConfig::parse(MIN, Path::new("c.json"), ConfigSource::Explicit)
+            .unwrap()
+            .config;
+        let before = format!("{c:?}");
+        let unused = c.apply_overrides(&[0; 100], &[0.0; 100]).unwrap();
+        assert!(unused.is_empty());
+        assert_eq!(before, format!("{c:?}"));
+        let mut i = [0; 100];
+        let mut r = [0.0; 100];
+        i[0] = 2;
+        i[1] = 5;
+        r[0] = -1.0;
+        r[8] = 2.5e5;
+        i[50] = 7;
+        let unused = c.apply_overrides(&i, &r).unwrap();
+        assert_eq!(c.controller.mode, ControllerMode::Constant);
+        assert_eq!(c.log.decimation, 5);
+        assert_eq!(c.ramp_time, 0.0);
+        assert_eq!(c.platforms[0].pad.normal_capacity, 2.5e5);
+        assert_eq!(unused, vec![("I_CONTROL", 51)]);
+        i[0] = 3;
+        let e = c.apply_overrides(&i, &r).unwrap_err();
+        assert_eq!(e.code(), 105);
+        assert!(e.to_string().starts_with("I_CONTROL(1) = 3"), "{e}");
+    }
+
+    #[test]
+    fn discovery_order() {
+        let dir = std::env::temp_dir().join(format!("fm-cfg-{}", std::process::id()));
+        let (wd, dat, lib) = (dir.join("wd"), dir.join("dat"), dir.join("lib"));
+        for d in [&wd, &dat, &lib] {
+            std::fs::create_dir_all(d).unwrap();
+        }
+        std::fs::write(lib.join(CONFIG_FILE_NAME), MIN).unwrap();
+        let mut s = ConfigSearch {
+            env_path: None,
+            working_dir: Some(wd.clone()),
+            args: vec![
+                "aqwa.exe".into(),
+                "/nowind".into(),
+                dat.join("RUN.DAT").into(),
+            ],
+            library_dir: Some(lib.clone()),
+        };
+        assert_eq!(s.load().unwrap().source, ConfigSource::BesideLibrary);
+        std::fs::write(dat.join(CONFIG_FILE_NAME), MIN).unwrap();
+        assert_eq!(s.load().unwrap().source, ConfigSource::BesideDat);
+        std::fs::write(wd.join(CONFIG_FILE_NAME), MIN).unwrap();
+        assert_eq!(s.load().unwrap().source, ConfigSource::WorkingDir);
+        s.env_path = Some(dir.join("missing.json"));
+        assert_eq!(s.load().unwrap_err().code(), 102);
+        s.env_path = None;
+        s.working_dir = None;
+        s.args.clear();
+        s.library_dir = None;
+        assert_eq!(s.load().unwrap_err().code(), 101);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,113 @@
+//! The `.fis`-driven [`CoefficientController`], evaluated by the crate's fuzzy engine.
+
+use super::config::ControllerConfig;
+use super::controller::{CoefficientController, normalise};
+use super::error::PluginError;
+use super::math::Real;
+
+/// A Mamdani/Sugeno `.fis` evaluated by the crate's engine ([`crate::fis::Evaluator`]).
+pub struct FisController {
+    evaluator: crate::fis::Evaluator,
+    inputs: Vec<Real>,
+    outputs: Vec<Real>,
+    sd_index: usize,
+    rate_index: usize,
+    damp_index: usize,
+    res_index: usize,
+    damp_range: [Real; 2],
+    res_range: [Real; 2],
+}
+
+impl std::fmt::Debug for FisController {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FisController")
+            .field("sd_index", &self.sd_index)
+            .field("rate_index", &self.rate_index)
+            .finish_non_exhaustive()
+    }
+}
+
+impl FisController {
+    /// Loads the `.fis` at `path` and binds its variables by the names in `cfg`.
+    ///
+    /// # Errors
+    /// [`PluginError::FisLoad`] (engine message "ORIGIN:LINE: cause"), [`PluginError::FisShape`].
+    pub fn load(path: &std::path::Path, cfg: &ControllerConfig) -> Result<Self, PluginError> {
+        let fis = crate::fis::Fis::read(path).map_err(|e| PluginError::FisLoad {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let shape = |message: String| PluginError::FisShape {
+            path: path.to_path_buf(),
+            message,
+        };
+        let find = |vars: &[crate::fis::Variable], name: &str, what: &str| {
+            vars.iter().position(|v| v.name == name).ok_or_else(|| {
+                let have: Vec<&str> = vars.iter().map(|v| v.name.as_str()).collect();
+                shape(format!("no {what} named '{name}' (have {have:?})"))
+            })
+        };
+        let sd_index = find(fis.inputs(), &cfg.input_sd, "input")?;
+        let rate_index = find(fis.inputs(), &cfg.input_rate, "input")?;
+        let damp_index = find(fis.outputs(), &cfg.output_damping, "output")?;
+        let res_index = find(fis.outputs(), &cfg.output_stiffness, "output")?;
+        let damp_range = fis.outputs()[damp_index].range;
+        let res_range = fis.outputs()[res_index].range;
+        for (n, r) in [
+            (&cfg.output_damping, damp_range),
+            (&cfg.output_stiffness, res_range),
+        ] {
+            if r[1].partial_cmp(&r[0]) != Some(std::cmp::Ordering::Greater) {
+                return Err(shape(format!("output '{n}' has an empty range {r:?}")));
+            }
+        }
+        if fis.num_inputs() != 2 {
+            return Err(shape(format!(
+                "expected 2 inputs (SD, rate), found {}",
+                fis.num_inputs()
+            )));
+        }
+        let opts = crate::fis::EvalOptions {
+            points: cfg.fis_points,
+            ..Default::default()
+        };
+        let evaluator =
+            crate::fis::Evaluator::with_options(&fis, opts).map_err(|e| PluginError::FisLoad {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
+        Ok(Self {
+            inputs: vec![0.0; fis.num_inputs()],
+            outputs: vec![0.0; fis.num_outputs()],
+            evaluator,
+            sd_index,
+            rate_index,
+            damp_index,
+            res_index,
+            damp_range,
+            res_range,
+        })
+    }
+}
+
+impl CoefficientController for FisController {
+    fn levels(&mut self, platform: usize, sd: Real, rate: Real) -> Result<[Real; 2], PluginError> {
+        self.inputs[self.sd_index] = sd;
+        self.inputs[self.rate_index] = rate;
+        self.evaluator
+            .eval(&self.inputs, &mut self.outputs)
+            .map_err(|_| PluginError::FisEval {
+                platform,
+                message: "engine rejected the input/output slices",
+            })?;
+        let d = self.outputs[self.damp_index];
+        let r = self.outputs[self.res_index];
+        if !(d.is_finite() && r.is_finite()) {
+            return Err(PluginError::FisEval {
+                platform,
+                message: "non-finite output",
+            });
+        }
+        Ok([normalise(d, self.damp_range), normalise(r, self.res_range)])
+    }
+}

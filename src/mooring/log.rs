@@ -1,0 +1,419 @@
+//! Log files of one run, named per run so runs never overwrite each other:
+//!
+//! * `<prefix>-<UTC>-p<pid>-<n>.events.log` — warnings, errors (with code, file, line, cause),
+//!   alarms, pad releases; flushed after every line because AQWA may abort without MODE 99.
+//! * `<prefix>-<UTC>-p<pid>-<n>.csv` — one row per committed STAGE 1 step (every
+//!   `decimation` steps); buffered, flushed every [`CSV_FLUSH_ROWS`] rows, on events and at MODE 99.
+//! * `<prefix>-<UTC>-p<pid>-<n>.diag.csv` — diagnostic mode only: every call's raw arguments.
+//!
+//! Writing never allocates after [`RunLog::open`]: the buffers are sized there and numbers are
+//! formatted by `core::fmt` on the stack.
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+use super::error::PluginError;
+use super::platform::{Platform, PlatformResult, Quantity};
+
+/// CSV rows between two flushes.
+pub const CSV_FLUSH_ROWS: u32 = 50;
+const BUF_BYTES: usize = 256 * 1024;
+
+static RUN_COUNTER: AtomicU32 = AtomicU32::new(0);
+
+/// The raw arguments of one `USER_FORCE` call, as AQWA sent them (diagnostic mode).
+#[derive(Debug, Clone, Copy)]
+pub struct RawCall<'a> {
+    /// MODE.
+    pub mode: i32,
+    /// STAGE (undefined at MODE 0).
+    pub stage: i32,
+    /// TIME (s).
+    pub time: f32,
+    /// TIMESTEP (s).
+    pub timestep: f32,
+    /// NSTRUC.
+    pub nstruc: i32,
+    /// ERRORFLAG as received.
+    pub errorflag_in: i32,
+    /// POSITION, 6·NSTRUC.
+    pub position: &'a [f32],
+    /// VELOCITY, 6·NSTRUC.
+    pub velocity: &'a [f32],
+    /// COG, 3·NSTRUC.
+    pub cog: &'a [f32],
+}
+
+/// The open log files of a run.
+#[derive(Debug)]
+pub struct RunLog {
+    events_path: PathBuf,
+    events: BufWriter<File>,
+    csv_path: Option<PathBuf>,
+    csv: Option<BufWriter<File>>,
+    rows_since_flush: u32,
+    diag_path: Option<PathBuf>,
+    diag: Option<BufWriter<File>>,
+    decimation: u32,
+}
+
+/// UTC civil date-time of a UNIX time (s): (year, month, day, hour, minute, second).
+#[must_use]
+pub fn civil_utc(unix: u64) -> (i64, u32, u32, u32, u32, u32) {
+    // Days-from-civil inverse (H. Hinnant's public-domain algorithm, "chrono-Compatible
+    // Low-Level Date Algorithms").
+    let days = i64::try_from(unix / 86_400).unwrap_or(0);
+    let secs = unix % 86_400;
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    let t = u32::try_from(secs).unwrap_or(0);
+    (
+        y,
+        u32::try_from(m).unwrap_or(1),
+        u32::try_from(d).unwrap_or(1),
+        t / 3600,
+        (t / 60) % 60,
+        t % 60,
+    )
+}
+
+fn now_unix() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0)
+}
+
+/// Writes a timestamp `YYYY-MM-DDTHH:MM:SSZ` without allocating.
+fn write_stamp(w: &mut impl Write) -> std::io::Result<()> {
+    let (y, mo, d, h, mi, s) = civil_utc(now_unix());
+    write!(w, "{y:04}-{mo:02}-{d:02}T{h:02}:{mi:02}:{s:02}Z")
+}
+
+impl RunLog {
+    /// Creates the run's log files in `dir` (created if missing).
+    ///
+    /// # Errors
+    /// [`PluginError::LogIo`] naming the file.
+    pub fn open(
+        dir: &Path,
+        prefix: &str,
+        csv: bool,
+        diagnostic: bool,
+        decimation: u32,
+        platforms: &[Platform],
+    ) -> Result<Self, PluginError> {
+        let io = |path: &Path, source| PluginError::LogIo {
+            path: path.to_path_buf(),
+            source,
+        };
+        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+        let (y, mo, d, h, mi, s) = civil_utc(now_unix());
+        let pid = std::process::id();
+        let (base, events_file) = loop {
+            let n = RUN_COUNTER.fetch_add(1, Ordering::Relaxed) + 1;
+            let base = format!("{prefix}-{y:04}{mo:02}{d:02}T{h:02}{mi:02}{s:02}Z-p{pid}-{n}");
+            let path = dir.join(format!("{base}.events.log"));
+            match OpenOptions::new().write(true).create_new(true).open(&path) {
+                Ok(f) => break (base, (path, f)),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                Err(e) => return Err(io(&path, e)),
+            }
+        };
+        let create = |ext: &str| -> Result<(PathBuf, BufWriter<File>), PluginError> {
+            let path = dir.join(format!("{base}.{ext}"));
+            let f = File::create(&path).map_err(|e| io(&path, e))?;
+            Ok((path, BufWriter::with_capacity(BUF_BYTES, f)))
+        };
+        let (csv_path, csv) = if csv {
+            let (p, w) = create("csv")?;
+            (Some(p), Some(w))
+        } else {
+            (None, None)
+        };
+        let (diag_path, diag) = if diagnostic {
+            let (p, w) = create("diag.csv")?;
+            (Some(p), Some(w))
+        } else {
+            (None, None)
+        };
+        let mut log = Self {
+            events_path: events_file.0,
+            events: BufWriter::with_capacity(16 * 1024, events_file.1),
+            csv_path,
+            csv,
+            rows_since_flush: 0,
+            diag_path,
+            diag,
+            decimation,
+        };
+        log.write_headers(platforms)?;
+        Ok(log)
+    }
+
+    /// Path of the event log.
+    #[must_use]
+    pub fn events_path(&self) -> &Path {
+        &self.events_path
+    }
+
+    /// Path of the per-step CSV, if enabled.
+    #[must_use]
+    pub fn csv_path(&self) -> Option<&Path> {
+        self.csv_path.as_deref()
+    }
+
+    /// Path of the diagnostic CSV, if enabled.
+    #[must_use]
+    pub fn diag_path(&self) -> Option<&Path> {
+        self.diag_path.as_deref()
+    }
+
+    /// CSV decimation (rows every n committed steps).
+    #[must_use]
+    pub fn decimation(&self) -> u32 {
+        self.decimation
+    }
+
+    fn write_headers(&mut self, platforms: &[Platform]) -> Result<(), PluginError> {
+        if let Some(w) = &mut self.csv {
+            let r = (|| -> std::io::Result<()> {
+                write!(w, "step,time_s")?;
+                for (i, p) in platforms.iter().enumerate() {
+                    let u = i + 1;
+                    write!(
+                        w,
+                        ",u{u}_sd,u{u}_rate,u{u}_damp_level,u{u}_resilience_level,u{u}_c_Nspm,u{u}_k_Npm,\
+u{u}_Fx_N,u{u}_Fy_N,u{u}_Fz_N,u{u}_Mx_Nm,u{u}_My_Nm,u{u}_Mz_Nm,u{u}_pad_pull_N,u{u}_pad_shear_N,\
+u{u}_power_W,u{u}_ramp,u{u}_attached,u{u}_alarm_stroke,u{u}_alarm_leg_force,u{u}_alarm_holding,\
+u{u}_util_stroke,u{u}_util_leg_force,u{u}_util_holding"
+                    )?;
+                    for l in 1..=p.legs {
+                        write!(w, ",u{u}_stroke{l}_m")?;
+                    }
+                    for l in 1..=p.legs {
+                        write!(w, ",u{u}_leg_force{l}_N")?;
+                    }
+                }
+                writeln!(w)
+            })();
+            let path = self.csv_path.clone().unwrap_or_default();
+            r.map_err(|e| PluginError::LogIo { path, source: e })?;
+        }
+        if let Some(w) = &mut self.diag {
+            let r = writeln!(
+                w,
+                "mode,stage,time_s,timestep_s,nstruc,errorflag_in,position...,velocity...,cog..."
+            );
+            let path = self.diag_path.clone().unwrap_or_default();
+            r.map_err(|e| PluginError::LogIo { path, source: e })?;
+        }
+        Ok(())
+    }
+
+    /// Writes one event line `<UTC> t=<TIME> <LEVEL> <message>` and flushes it.
+    ///
+    /// # Errors
+    /// [`PluginError::LogIo`].
+    pub fn event(
+        &mut self,
+        time: f64,
+        level: &str,
+        message: std::fmt::Arguments<'_>,
+    ) -> Result<(), PluginError> {
+        let w = &mut self.events;
+        let r = (|| -> std::io::Result<()> {
+            write_stamp(w)?;
+            writeln!(w, " t={time} {level} {message}")?;
+            w.flush()
+        })();
+        r.map_err(|e| PluginError::LogIo {
+            path: self.events_path.clone(),
+            source: e,
+        })
+    }
+
+    /// Logs an error with its code: `ERROR E<code>: <message>`.
+    ///
+    /// # Errors
+    /// [`PluginError::LogIo`].
+    pub fn error(&mut self, time: f64, err: &PluginError) -> Result<(), PluginError> {
+        self.event(time, "ERROR", format_args!("E{}: {err}", err.code()))
+    }
+
+    /// Writes the CSV row of committed step `step` if it falls on the decimation.
+    ///
+    /// # Errors
+    /// [`PluginError::LogIo`].
+    pub fn row(
+        &mut self,
+        step: u64,
+        time: f64,
+        platforms: &[Platform],
+        results: &[PlatformResult],
+        alarms: &[[super::platform::AlarmLevel; 3]],
+    ) -> Result<(), PluginError> {
+        let Some(w) = &mut self.csv else {
+            return Ok(());
+        };
+        if !step.is_multiple_of(u64::from(self.decimation)) {
+            return Ok(());
+        }
+        // f32 precision (7 digits) is plenty for a log and formats faster.
+        #[allow(clippy::cast_possible_truncation)]
+        let f = |x: f64| x as f32;
+        let r = (|| -> std::io::Result<()> {
+            write!(w, "{step},{}", time)?;
+            for ((p, r), a) in platforms.iter().zip(results).zip(alarms) {
+                write!(
+                    w,
+                    ",{},{},{},{},{},{}",
+                    f(r.sd),
+                    f(r.rate),
+                    f(r.damp_level),
+                    f(r.resilience_level),
+                    f(r.damping),
+                    f(r.stiffness)
+                )?;
+                for x in r.wrench {
+                    write!(w, ",{}", f(x))?;
+                }
+                write!(
+                    w,
+                    ",{},{},{},{},{},{},{},{},{},{},{}",
+                    f(r.pad_pull),
+                    f(r.pad_shear),
+                    f(r.power),
+                    f(r.ramp),
+                    u8::from(r.attached),
+                    a[Quantity::Stroke as usize] as u8,
+                    a[Quantity::LegForce as usize] as u8,
+                    a[Quantity::Holding as usize] as u8,
+                    f(r.utilisation[0]),
+                    f(r.utilisation[1]),
+                    f(r.utilisation[2])
+                )?;
+                for x in &r.strokes[..p.legs] {
+                    write!(w, ",{}", f(*x))?;
+                }
+                for x in &r.leg_forces[..p.legs] {
+                    write!(w, ",{}", f(*x))?;
+                }
+            }
+            writeln!(w)
+        })();
+        let mut r = r;
+        self.rows_since_flush += 1;
+        if r.is_ok() && self.rows_since_flush >= CSV_FLUSH_ROWS {
+            self.rows_since_flush = 0;
+            r = w.flush();
+        }
+        r.map_err(|e| PluginError::LogIo {
+            path: self.csv_path.clone().unwrap_or_default(),
+            source: e,
+        })
+    }
+
+    /// Diagnostic mode: writes the raw arguments of one call (no-op otherwise).
+    ///
+    /// # Errors
+    /// [`PluginError::LogIo`].
+    pub fn raw_call(&mut self, c: &RawCall<'_>) -> Result<(), PluginError> {
+        let Some(w) = &mut self.diag else {
+            return Ok(());
+        };
+        let r = (|| -> std::io::Result<()> {
+            write!(
+                w,
+                "{},{},{},{},{},{}",
+                c.mode, c.stage, c.time, c.timestep, c.nstruc, c.errorflag_in
+            )?;
+            for x in c.position.iter().chain(c.velocity).chain(c.cog) {
+                write!(w, ",{x}")?;
+            }
+            writeln!(w)?;
+            w.flush()
+        })();
+        r.map_err(|e| PluginError::LogIo {
+            path: self.diag_path.clone().unwrap_or_default(),
+            source: e,
+        })
+    }
+
+    /// Flushes every file.
+    ///
+    /// # Errors
+    /// [`PluginError::LogIo`] naming the first file that failed.
+    pub fn flush(&mut self) -> Result<(), PluginError> {
+        self.rows_since_flush = 0;
+        let pairs: [(Option<&mut BufWriter<File>>, &Path); 3] = [
+            (Some(&mut self.events), self.events_path.as_path()),
+            (
+                self.csv.as_mut(),
+                self.csv_path.as_deref().unwrap_or(Path::new("")),
+            ),
+            (
+                self.diag.as_mut(),
+                self.diag_path.as_deref().unwrap_or(Path::new("")),
+            ),
+        ];
+        for (w, p) in pairs {
+            if let Some(w) = w {
+                w.flush().map_err(|e| PluginError::LogIo {
+                    path: p.to_path_buf(),
+                    source: e,
+                })?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Appends one line to the fallback log used when no run log is open (MODE 0 failed before
+/// the log could be opened, MODE 1 before MODE 0): `$FUZZYMOOR_LOG_DIR/fuzzymoor-fallback.log`,
+/// else `fuzzymoor-fallback.log` in the working directory. Failures are ignored (there is
+/// nowhere left to report them; ERRORFLAG still carries the code). Returns the path written.
+pub fn fallback_line(time: f64, level: &str, message: std::fmt::Arguments<'_>) -> Option<PathBuf> {
+    let dir = std::env::var_os(FALLBACK_DIR_ENV)
+        .filter(|v| !v.is_empty())
+        .map_or_else(|| PathBuf::from("."), PathBuf::from);
+    let path = dir.join(FALLBACK_FILE_NAME);
+    let mut f = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .ok()?;
+    let mut line = Vec::with_capacity(256);
+    write_stamp(&mut line).ok()?;
+    writeln!(line, " t={time} {level} {message}").ok()?;
+    f.write_all(&line).ok()?;
+    Some(path)
+}
+
+/// Environment variable naming the folder of the fallback log.
+pub const FALLBACK_DIR_ENV: &str = "FUZZYMOOR_LOG_DIR";
+/// File name of the fallback log.
+pub const FALLBACK_FILE_NAME: &str = "fuzzymoor-fallback.log";
+
+#[cfg(test)]
+mod tests {
+    use super::civil_utc;
+
+    #[test]
+    fn civil_dates() {
+        assert_eq!(civil_utc(0), (1970, 1, 1, 0, 0, 0));
+        // 2000-03-01T12:34:56Z = 951914096 (leap-year boundary).
+        assert_eq!(civil_utc(951_914_096), (2000, 3, 1, 12, 34, 56));
+        // 2026-12-12T13:00:00Z
+        assert_eq!(civil_utc(1_797_080_400), (2026, 12, 12, 13, 0, 0));
+    }
+}

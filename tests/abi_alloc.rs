@@ -1,0 +1,140 @@
+//! MODE 1 allocates nothing (issue #3): a counting global allocator around `USER_FORCE`
+//! calls with 2 platforms, the shipped 5x5 FIS and the default logging (per-step CSV every
+//! step, event log). The allocator of a dlopen'ed cdylib is its own, so this test links the
+//! crate's rlib and calls the same exported `USER_FORCE` symbol directly.
+
+mod abi_support;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+extern crate user_force64;
+
+struct Counting;
+
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        if COUNTING.with(Cell::get) {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        if COUNTING.with(Cell::get) {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static A: Counting = Counting;
+
+unsafe extern "system" {
+    fn USER_FORCE(
+        mode: *const i32,
+        i_control: *const i32,
+        r_control: *const f32,
+        nstruc: *const i32,
+        time: *const f32,
+        timestep: *const f32,
+        stage: *const i32,
+        position: *const f32,
+        velocity: *const f32,
+        cog: *const f32,
+        force: *mut f32,
+        addmass: *mut f32,
+        errorflag: *mut i32,
+    );
+}
+
+fn call(c: &mut abi_support::Call) -> i32 {
+    // SAFETY: arrays sized for NSTRUC as AQWA documents.
+    unsafe {
+        USER_FORCE(
+            &c.mode,
+            c.i_control.as_ptr(),
+            c.r_control.as_ptr(),
+            &c.nstruc,
+            &c.time,
+            &c.timestep,
+            &c.stage,
+            c.position.as_ptr(),
+            c.velocity.as_ptr(),
+            c.cog.as_ptr(),
+            c.force.as_mut_ptr(),
+            c.addmass.as_mut_ptr(),
+            &mut c.errorflag,
+        );
+    }
+    c.errorflag
+}
+
+#[test]
+fn mode1_allocates_nothing() {
+    let d = abi_support::temp_dir("alloc");
+    abi_support::set_env("FUZZYMOOR_LOG_DIR", &d);
+    let cfg = abi_support::lng_berth_config(&d, "lng_berth.json");
+    abi_support::set_env("FUZZYMOOR_CONFIG", &cfg);
+    let cogs = [abi_support::LNG_COG];
+    let mut c = abi_support::Call::new(0, &cogs);
+    assert_eq!(call(&mut c), 0);
+    let text = std::fs::read_to_string(abi_support::newest(&d, ".events.log").unwrap()).unwrap();
+    assert!(
+        text.contains("controller: FIS") && text.contains("active_mooring_5x5.fis"),
+        "{text}"
+    );
+    assert!(
+        text.contains("unit u2 = platform '#2'"),
+        "2 platforms: {text}"
+    );
+    let mut m = abi_support::Call::new(1, &cogs);
+    let mut errors = 0;
+    COUNTING.with(|f| f.set(true));
+    for n in 0..2000u32 {
+        // 100 s of sway and surge motion: SD and rate sweep the FIS, the ramp completes,
+        // alarms change (events are written), CSV rows are flushed every 50 rows.
+        let t = (n / 2) as f32 * 0.1;
+        let w = 2.0 * std::f32::consts::PI / 12.0;
+        m.time = t;
+        m.stage = 1 + (n % 2) as i32;
+        m.position[0] = 0.3 * (w * t).sin();
+        m.position[1] = -0.5 * (w * t).sin();
+        m.velocity[0] = 0.3 * w * (w * t).cos();
+        m.velocity[1] = -0.5 * w * (w * t).cos();
+        if call(&mut m) != 0 {
+            errors += 1;
+        }
+    }
+    COUNTING.with(|f| f.set(false));
+    let allocs = ALLOCS.load(Ordering::Relaxed);
+    assert_eq!(errors, 0);
+    assert!(m.force.iter().any(|f| *f != 0.0), "forces were produced");
+    let mut e = abi_support::Call::new(99, &cogs);
+    assert_eq!(call(&mut e), 0);
+    let csv = std::fs::read_to_string(abi_support::newest(&d, ".csv").unwrap()).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        1001,
+        "header + 1000 committed steps logged"
+    );
+    let events = std::fs::read_to_string(abi_support::newest(&d, ".events.log").unwrap()).unwrap();
+    assert!(
+        events.contains("ALARM"),
+        "alarm events were written during MODE 1: {events}"
+    );
+    assert_eq!(allocs, 0, "MODE 1 allocated {allocs} times in 2000 calls");
+}

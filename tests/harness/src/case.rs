@@ -1,0 +1,447 @@
+//! CASE.json: what to run (sea states, modes, moorings, plugin, outputs) and the built-in default.
+//!
+//! Every field has a default, so `{}` is a valid case equal to [`Case::default_case`]. Unknown fields
+//! are errors (a typo must not silently fall back to a default). Errors name the file, line and column.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::moorings::{self, FenderSpec, LineSpec, RestraintSpec};
+
+/// How the ship is held.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// No mooring; only the weak horizontal restraint (the seed paper's "SVPD off").
+    Free,
+    /// HMPE lines and SUC2500H fenders.
+    Conventional,
+    /// The plugin with constant mid-range coefficients (its passive configuration).
+    Passive,
+    /// The plugin with the fuzzy controller.
+    Active,
+}
+
+impl Mode {
+    /// All modes in report order.
+    pub const ALL: [Mode; 4] = [Mode::Free, Mode::Conventional, Mode::Passive, Mode::Active];
+
+    /// Lower-case name used on the command line, in file names and in summary.json.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Free => "free",
+            Mode::Conventional => "conventional",
+            Mode::Passive => "passive",
+            Mode::Active => "active",
+        }
+    }
+
+    /// True for the modes that call the `USER_FORCE` library.
+    pub fn uses_plugin(self) -> bool {
+        matches!(self, Mode::Passive | Mode::Active)
+    }
+}
+
+impl fmt::Display for Mode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Mode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Mode::ALL
+            .into_iter()
+            .find(|m| m.name() == s.trim())
+            .ok_or_else(|| format!("unknown mode {s:?} (expected free, conventional, passive or active)"))
+    }
+}
+
+/// Parses `--modes free,active` (comma-separated, no duplicates, report order kept as given).
+pub fn parse_modes(list: &str) -> Result<Vec<Mode>, String> {
+    let mut out = Vec::new();
+    for s in list.split(',').filter(|s| !s.trim().is_empty()) {
+        let m: Mode = s.parse()?;
+        if out.contains(&m) {
+            return Err(format!("mode {m} given twice"));
+        }
+        out.push(m);
+    }
+    if out.is_empty() {
+        return Err("--modes needs at least one of free, conventional, passive, active".into());
+    }
+    Ok(out)
+}
+
+/// One irregular sea state (JONSWAP).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeaState {
+    /// Label used in the table, file names and summary.json.
+    pub name: String,
+    /// H4% (m): the height exceeded by 4 % of waves; Hs = H4% / 1.27 (hydro-model.md §1.5).
+    pub h4: f64,
+    /// Peak period Tp (s).
+    pub tp: f64,
+    /// JONSWAP peak enhancement γ (explicit; 3.3 = North Sea mean).
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+    /// Wave heading (deg, AQWA convention: direction of travel; 90 = beam seas toward the quay, +y).
+    #[serde(default = "default_heading")]
+    pub heading: f64,
+    /// RNG seed of the component phases.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+impl SeaState {
+    /// The name made safe for file names: characters other than ASCII letters, digits, `.`, `-`
+    /// and `_` become `_`.
+    pub fn file_stem(&self) -> String {
+        self.name
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') { c } else { '_' })
+            .collect()
+    }
+
+    /// Significant wave height Hs = H4% / 1.27 (m) (hydro-model.md §1.5; Rayleigh: H4% ≈ 1.27 Hs).
+    pub fn hs(&self) -> f64 {
+        self.h4 / 1.27
+    }
+}
+
+fn default_gamma() -> f64 {
+    3.3
+}
+fn default_heading() -> f64 {
+    90.0
+}
+fn default_seed() -> u64 {
+    1
+}
+
+/// Conventional mooring and free-mode restraint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MooringCase {
+    /// FRA y of the quay front / fender line (m). Default 28 m = B/2 (25 m, seed Table 1) + 3 m
+    /// stand-off (seed §4.2; hydro-model.md §3.3 panel + fender ≈ 2.5–3 m).
+    pub quay_y: f64,
+    /// Height of the bollards above still water (m), used by the default layout.
+    pub bollard_z: f64,
+    /// Lines; `null` = the 16-line "3:3:2:2" default ([`moorings::default_lines`]).
+    pub lines: Option<Vec<LineSpec>>,
+    /// Fenders; `null` = four SUC2500H ([`moorings::default_fenders`]).
+    pub fenders: Option<Vec<FenderSpec>>,
+    /// Free-mode restraint.
+    pub restraint: RestraintSpec,
+}
+
+impl Default for MooringCase {
+    fn default() -> Self {
+        Self {
+            quay_y: 28.0,
+            bollard_z: 5.0,
+            lines: None,
+            fenders: None,
+            restraint: RestraintSpec::default(),
+        }
+    }
+}
+
+impl MooringCase {
+    /// The lines to use.
+    pub fn lines(&self) -> Vec<LineSpec> {
+        self.lines
+            .clone()
+            .unwrap_or_else(|| moorings::default_lines(self.quay_y, self.bollard_z))
+    }
+
+    /// The fenders to use.
+    pub fn fenders(&self) -> Vec<FenderSpec> {
+        self.fenders.clone().unwrap_or_else(moorings::default_fenders)
+    }
+}
+
+/// The `USER_FORCE` library and its per-mode configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PluginCase {
+    /// Library path; `null` = our `libuser_force64.so`, built on demand. `--plugin` overrides it.
+    pub path: Option<PathBuf>,
+    /// `FUZZYMOOR_CONFIG` for the passive mode (relative to the workspace root when not absolute).
+    pub passive_config: Option<PathBuf>,
+    /// `FUZZYMOOR_CONFIG` for the active mode (relative to the workspace root when not absolute).
+    pub active_config: Option<PathBuf>,
+    /// I_CONTROL values (IUFC), at most 100, the rest 0.
+    pub i_control: Vec<i32>,
+    /// R_CONTROL values (RUFC), at most 100, the rest 0.
+    pub r_control: Vec<f32>,
+    /// Where the plugin writes its step log CSV (passed as `FUZZYMOOR_LOG`); `null` = `DIR/<sea>_<mode>_plugin.csv`.
+    pub log: Option<PathBuf>,
+}
+
+impl Default for PluginCase {
+    fn default() -> Self {
+        Self {
+            path: None,
+            passive_config: Some(PathBuf::from("fis/lng_berth_passive.json")),
+            active_config: Some(PathBuf::from("fis/lng_berth.json")),
+            i_control: Vec::new(),
+            r_control: Vec::new(),
+            log: None,
+        }
+    }
+}
+
+/// Motion limits (PIANC WG24 1995, gas tankers with loading arms, hydro-model.md §4.1); `null` = none.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Limits {
+    /// Surge (m), peak-to-peak.
+    pub surge: Option<f64>,
+    /// Sway (m), zero-to-peak.
+    pub sway: Option<f64>,
+    /// Heave (m).
+    pub heave: Option<f64>,
+    /// Roll (deg), peak-to-peak.
+    pub roll: Option<f64>,
+    /// Pitch (deg), peak-to-peak.
+    pub pitch: Option<f64>,
+    /// Yaw (deg), peak-to-peak.
+    pub yaw: Option<f64>,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            surge: Some(2.0),
+            sway: Some(2.0),
+            heave: None,
+            roll: Some(2.0),
+            pitch: Some(2.0),
+            yaw: Some(2.0),
+        }
+    }
+}
+
+impl Limits {
+    /// Limits in DOF order (surge … yaw).
+    pub fn as_array(&self) -> [Option<f64>; 6] {
+        [self.surge, self.sway, self.heave, self.roll, self.pitch, self.yaw]
+    }
+}
+
+/// A whole case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Case {
+    /// Case name (printed and stored).
+    pub name: String,
+    /// Simulated duration per sea state and mode (s).
+    pub duration: f64,
+    /// Time step (s); AQWA's 0.1 s in the seed paper (§4.2).
+    pub dt: f64,
+    /// Retardation-kernel length (s) (issue #4: ≥ 60 s, default 120 s).
+    pub kernel_length: f64,
+    /// Modes to run.
+    pub modes: Vec<Mode>,
+    /// Sea states.
+    pub sea_states: Vec<SeaState>,
+    /// The point where motions are also reported (the manifold), definition axes (m).
+    pub manifold: [f64; 3],
+    /// Time (s) skipped at the start of every record before statistics are taken (start transient).
+    pub transient: f64,
+    /// Conventional mooring and restraint.
+    pub moorings: MooringCase,
+    /// The plugin.
+    pub plugin: PluginCase,
+    /// PIANC limits.
+    pub limits: Limits,
+    /// Where the case file was read from (not part of the JSON).
+    #[serde(skip)]
+    pub source: Option<PathBuf>,
+}
+
+impl Default for Case {
+    fn default() -> Self {
+        Self::default_case()
+    }
+}
+
+/// A CASE.json problem, with where it is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseError {
+    /// The file (or `<built-in>`).
+    pub file: PathBuf,
+    /// 1-based line (0 when not tied to a line).
+    pub line: usize,
+    /// 1-based column (0 when not tied to a line).
+    pub column: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for CaseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.line > 0 {
+            write!(f, "{}:{}:{}: {}", self.file.display(), self.line, self.column, self.message)
+        } else {
+            write!(f, "{}: {}", self.file.display(), self.message)
+        }
+    }
+}
+
+impl std::error::Error for CaseError {}
+
+impl Case {
+    /// The built-in default: the seed paper's LNG carrier (Table 1) at its berth, port side to the quay,
+    /// beam seas (heading 90°), H4% = 0.8 m and 1.8 m (seed §4.3) with Tp = 9 s and γ = 3.3 (the
+    /// hydro-model.md §5.3 reference condition), all four modes, 300 s per run at Δt = 0.1 s.
+    pub fn default_case() -> Self {
+        let sea = |h4: f64| SeaState {
+            name: format!("h4-{h4}m"),
+            h4,
+            tp: 9.0,
+            gamma: 3.3,
+            heading: 90.0,
+            seed: 1,
+        };
+        Self {
+            name: "LNG carrier at berth, beam seas (seed paper §4.2–4.3)".into(),
+            duration: 300.0,
+            dt: 0.1,
+            kernel_length: 120.0,
+            modes: Mode::ALL.to_vec(),
+            sea_states: vec![sea(0.8), sea(1.8)],
+            // Liquid manifold: midship, on deck (z = 27 − 12 = 15 m above the waterline, seed Table 1)
+            // plus ~2 m of manifold platform, 5 m inboard of the port side.
+            manifold: [0.0, 20.0, 17.0],
+            transient: 30.0,
+            moorings: MooringCase::default(),
+            plugin: PluginCase::default(),
+            limits: Limits::default(),
+            source: None,
+        }
+    }
+
+    /// Reads and validates CASE.json.
+    pub fn from_file(path: &Path) -> Result<Self, CaseError> {
+        let text = std::fs::read_to_string(path).map_err(|e| CaseError {
+            file: path.to_path_buf(),
+            line: 0,
+            column: 0,
+            message: format!("cannot read: {e}"),
+        })?;
+        let mut case = Self::from_json(&text, path)?;
+        case.source = Some(path.to_path_buf());
+        Ok(case)
+    }
+
+    /// Parses and validates JSON text; `file` is used in messages only.
+    pub fn from_json(text: &str, file: &Path) -> Result<Self, CaseError> {
+        let case: Case = serde_json::from_str(text).map_err(|e| CaseError {
+            file: file.to_path_buf(),
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string().split(" at line ").next().unwrap_or_default().to_string(),
+        })?;
+        case.validate().map_err(|message| CaseError {
+            file: file.to_path_buf(),
+            line: 0,
+            column: 0,
+            message,
+        })?;
+        Ok(case)
+    }
+
+    /// Checks ranges that serde cannot.
+    pub fn validate(&self) -> Result<(), String> {
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if !pos(self.dt) || self.dt > 1.0 {
+            return Err(format!("dt = {} s: must be in (0, 1]", self.dt));
+        }
+        if !pos(self.duration) || self.duration < 2.0 * self.dt {
+            return Err(format!("duration = {} s: must be ≥ 2 dt", self.duration));
+        }
+        if !(self.kernel_length >= 10.0 * self.dt) {
+            return Err(format!("kernel_length = {} s: must be ≥ 10 dt", self.kernel_length));
+        }
+        if !(self.transient >= 0.0) {
+            return Err("transient must be ≥ 0".into());
+        }
+        if self.modes.is_empty() {
+            return Err("modes is empty".into());
+        }
+        if self.sea_states.is_empty() {
+            return Err("sea_states is empty".into());
+        }
+        for (i, s) in self.sea_states.iter().enumerate() {
+            if !(s.h4.is_finite() && s.h4 >= 0.0) || !pos(s.tp) || !(s.gamma >= 1.0) || !s.heading.is_finite() {
+                return Err(format!(
+                    "sea_states[{i}] ({:?}): need h4 ≥ 0, tp > 0, gamma ≥ 1, finite heading",
+                    s.name
+                ));
+            }
+            if s.name.is_empty() || s.name.contains(['/', '\\']) {
+                return Err(format!("sea_states[{i}]: name must be non-empty and contain no slashes"));
+            }
+        }
+        if self.plugin.i_control.len() > 100 || self.plugin.r_control.len() > 100 {
+            return Err("plugin.i_control / r_control: at most 100 values".into());
+        }
+        Ok(())
+    }
+
+    /// A configuration path resolved against the workspace root when relative.
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            crate::host::workspace_root().join(p)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_object_is_the_default() {
+        let c = Case::from_json("{}", Path::new("x.json")).unwrap();
+        assert_eq!(c, Case::default_case());
+        assert_eq!(c.sea_states.len(), 2);
+        assert!((c.sea_states[1].hs() - 1.8 / 1.27).abs() < 1e-12);
+    }
+
+    #[test]
+    fn errors_carry_file_line_and_cause() {
+        let e = Case::from_json("{\n  \"duraton\": 10\n}", Path::new("c.json")).unwrap_err();
+        assert_eq!((e.line, e.file.as_path()), (2, Path::new("c.json")));
+        assert!(e.message.contains("duraton"), "{e}");
+        let e = Case::from_json("{\"modes\": [\"actve\"]}", Path::new("c.json")).unwrap_err();
+        assert_eq!(e.line, 1);
+        let e = Case::from_json("{\"dt\": -1}", Path::new("c.json")).unwrap_err();
+        assert!(e.to_string().contains("dt"), "{e}");
+    }
+
+    #[test]
+    fn modes_parse() {
+        assert_eq!(parse_modes("free,active").unwrap(), [Mode::Free, Mode::Active]);
+        assert!(parse_modes("free,free").is_err());
+        assert!(parse_modes("fre").is_err());
+        assert!(parse_modes("").is_err());
+    }
+
+    #[test]
+    fn sea_state_round_trips() {
+        let c = Case::default_case();
+        let j = serde_json::to_string(&c).unwrap();
+        assert_eq!(Case::from_json(&j, Path::new("j")).unwrap(), c);
+    }
+}

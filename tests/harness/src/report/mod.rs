@@ -1,0 +1,447 @@
+//! Outputs of a run: statistics, `summary.json`, per-mode time-series CSV, PIANC criteria, the
+//! comparison table and the SVG plots.
+//!
+//! Conventions: motions are displacements of the COG from the definition (berth) position, FRA axes;
+//! translations in m, angles in degrees (finite Euler angles RX, RY, RZ). Statistics skip the case's
+//! `transient` at the start of the record.
+//! * `significant` = 2 × the standard deviation about the mean (significant single amplitude);
+//! * `rms` = root mean square of the displacement itself (about the berth position, so it includes the
+//!   mean offset);
+//! * `max_velocity` = max |velocity| (m/s, deg/s).
+
+pub mod plot;
+pub mod plugin_log;
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::case::{Limits, Mode, SeaState};
+use plugin_log::PlatformSummary;
+
+/// DOF names in POSITION order.
+pub const DOF: [&str; 6] = ["surge", "sway", "heave", "roll", "pitch", "yaw"];
+/// DOF units in reports.
+pub const DOF_UNIT: [&str; 6] = ["m", "m", "m", "deg", "deg", "deg"];
+
+/// The committed time series of one mode in one sea state.
+#[derive(Debug, Clone, Default)]
+pub struct ModeRecord {
+    /// Mode.
+    pub mode: Option<Mode>,
+    /// Time (s).
+    pub time: Vec<f64>,
+    /// COG displacement from the berth position: surge, sway, heave (m), roll, pitch, yaw (deg).
+    pub motion: Vec<[f64; 6]>,
+    /// COG velocity: m/s and deg/s.
+    pub velocity: Vec<[f64; 6]>,
+    /// Displacement of the manifold point from its berth position, FRA x, y, z (m).
+    pub manifold: Vec<[f64; 3]>,
+    /// Wave elevation at the COG (m), when the solver provides it.
+    pub wave: Vec<f64>,
+    /// Line names, MBLs (N), and tensions per step (N).
+    pub lines: Vec<(String, f64)>,
+    /// Tension per step per line (N).
+    pub tensions: Vec<Vec<f64>>,
+    /// Fender names and rated reactions (N).
+    pub fenders: Vec<(String, f64)>,
+    /// Reaction per step per fender (N).
+    pub reactions: Vec<Vec<f64>>,
+    /// Platforms, from the plugin's step log.
+    pub platforms: Vec<PlatformSummary>,
+    /// Files of the plugin's log that were moved into the output folder.
+    pub plugin_files: Vec<String>,
+    /// Wall seconds in the hydrodynamics and in the external forces (plugin calls or moorings).
+    pub seconds: (f64, f64),
+    /// USER_FORCE calls made (0 for modes without the plugin).
+    pub plugin_calls: u64,
+}
+
+/// Statistics of one channel.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stats {
+    /// Maximum.
+    pub max: f64,
+    /// Minimum.
+    pub min: f64,
+    /// 2 × standard deviation about the mean.
+    pub significant: f64,
+    /// Root mean square.
+    pub rms: f64,
+    /// Max |velocity|.
+    pub max_velocity: f64,
+}
+
+/// Statistics of `x` (and `v` for the velocity).
+pub fn stats(x: &[f64], v: &[f64]) -> Stats {
+    let n = x.len().max(1) as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let var = x.iter().map(|a| (a - mean) * (a - mean)).sum::<f64>() / n;
+    Stats {
+        max: x.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        min: x.iter().copied().fold(f64::INFINITY, f64::min),
+        significant: 2.0 * var.sqrt(),
+        rms: (x.iter().map(|a| a * a).sum::<f64>() / n).sqrt(),
+        max_velocity: v.iter().map(|a| a.abs()).fold(0.0, f64::max),
+    }
+}
+
+/// One PIANC criterion evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Criterion {
+    /// Limit (m or deg).
+    pub limit: f64,
+    /// `"peak-to-peak"` or `"zero-to-peak"`.
+    pub measure: &'static str,
+    /// The measured value (max − min, or max |x| for sway).
+    pub value: f64,
+    /// value / limit × 100.
+    pub percent_of_limit: f64,
+    /// Time with |x − mean| > limit/2 (peak-to-peak) or |x| > limit (zero-to-peak) (s).
+    pub exceedance_time: f64,
+}
+
+/// PIANC WG24 (1995) criteria, hydro-model.md §4.1: values are peak-to-peak except sway, which is
+/// zero-to-peak; the measured value is the maximum over the record.
+pub fn pianc(record: &ModeRecord, from: usize, dt: f64, limits: &Limits) -> BTreeMap<&'static str, Criterion> {
+    let mut out = BTreeMap::new();
+    for (d, lim) in limits.as_array().into_iter().enumerate() {
+        let Some(limit) = lim else { continue };
+        let x: Vec<f64> = record.motion[from..].iter().map(|m| m[d]).collect();
+        if x.is_empty() {
+            continue;
+        }
+        let s = stats(&x, &[]);
+        let mean = x.iter().sum::<f64>() / x.len() as f64;
+        let (measure, value, over) = if DOF[d] == "sway" {
+            ("zero-to-peak", s.max.abs().max(s.min.abs()), x.iter().filter(|a| a.abs() > limit).count())
+        } else {
+            ("peak-to-peak", s.max - s.min, x.iter().filter(|a| (*a - mean).abs() > 0.5 * limit).count())
+        };
+        out.insert(
+            DOF[d],
+            Criterion {
+                limit,
+                measure,
+                value,
+                percent_of_limit: 100.0 * value / limit,
+                exceedance_time: over as f64 * dt,
+            },
+        );
+    }
+    out
+}
+
+/// Mooring extremes of one mode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MooringSummary {
+    /// Per line: max tension (N) and % MBL.
+    pub lines: BTreeMap<String, (f64, f64)>,
+    /// Highest % MBL over all lines.
+    pub max_line_percent_mbl: f64,
+    /// Per fender: max reaction (N) and % rated reaction.
+    pub fenders: BTreeMap<String, (f64, f64)>,
+    /// Highest % rated reaction over all fenders.
+    pub max_fender_percent_rated: f64,
+}
+
+fn mooring_summary(r: &ModeRecord, from: usize) -> MooringSummary {
+    let mut lines = BTreeMap::new();
+    let mut max_line = 0.0f64;
+    for (i, (name, mbl)) in r.lines.iter().enumerate() {
+        let t = r.tensions[from..].iter().map(|row| row[i]).fold(0.0, f64::max);
+        max_line = max_line.max(100.0 * t / mbl);
+        lines.insert(name.clone(), (t, 100.0 * t / mbl));
+    }
+    let mut fenders = BTreeMap::new();
+    let mut max_f = 0.0f64;
+    for (i, (name, rated)) in r.fenders.iter().enumerate() {
+        let t = r.reactions[from..].iter().map(|row| row[i]).fold(0.0, f64::max);
+        max_f = max_f.max(100.0 * t / rated);
+        fenders.insert(name.clone(), (t, 100.0 * t / rated));
+    }
+    MooringSummary {
+        lines,
+        max_line_percent_mbl: max_line,
+        fenders,
+        max_fender_percent_rated: max_f,
+    }
+}
+
+/// Everything about one sea state, as written to summary.json.
+#[derive(Debug, Clone, Serialize)]
+pub struct SeaStateSummary {
+    /// Sea-state name.
+    pub name: String,
+    /// H4% (m).
+    pub h4: f64,
+    /// Hs = H4%/1.27 (m).
+    pub hs: f64,
+    /// Tp (s).
+    pub tp: f64,
+    /// JONSWAP γ.
+    pub gamma: f64,
+    /// Heading (deg).
+    pub heading: f64,
+    /// Per mode, per DOF statistics of the COG motion.
+    pub modes: BTreeMap<String, BTreeMap<String, Stats>>,
+    /// Per mode, statistics of the manifold displacement (x, y, z in m).
+    pub manifold: BTreeMap<String, BTreeMap<String, Stats>>,
+    /// Per mode, PIANC criteria.
+    pub pianc: BTreeMap<String, BTreeMap<&'static str, Criterion>>,
+    /// Per mode (modes with lines or fenders), line %MBL and fender %rated reaction.
+    pub moorings: BTreeMap<String, MooringSummary>,
+    /// Per mode (plugin modes), platform stroke/force/alarms from the plugin's step log.
+    pub platforms: BTreeMap<String, Vec<PlatformSummary>>,
+    /// Per mode: steps, wall seconds (hydrodynamics, external forces), USER_FORCE calls.
+    pub run: BTreeMap<String, RunSummary>,
+}
+
+/// Run bookkeeping of one mode.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    /// Committed steps.
+    pub steps: usize,
+    /// Wall seconds in the hydrodynamics.
+    pub hydro_seconds: f64,
+    /// Wall seconds in the external forces (the plugin calls for plugin modes).
+    pub external_seconds: f64,
+    /// USER_FORCE calls.
+    pub plugin_calls: u64,
+    /// Plugin log files moved into the output folder.
+    pub plugin_files: Vec<String>,
+}
+
+/// Builds the summary of one sea state from its mode records.
+pub fn summarise(sea: &SeaState, records: &[ModeRecord], transient: f64, dt: f64, limits: &Limits) -> SeaStateSummary {
+    let mut s = SeaStateSummary {
+        name: sea.name.clone(),
+        h4: sea.h4,
+        hs: sea.hs(),
+        tp: sea.tp,
+        gamma: sea.gamma,
+        heading: sea.heading,
+        modes: BTreeMap::new(),
+        manifold: BTreeMap::new(),
+        pianc: BTreeMap::new(),
+        moorings: BTreeMap::new(),
+        platforms: BTreeMap::new(),
+        run: BTreeMap::new(),
+    };
+    for r in records {
+        let name = r.mode.map(|m| m.name()).unwrap_or("?").to_string();
+        let from = r.time.partition_point(|&t| t < r.time.first().copied().unwrap_or(0.0) + transient);
+        let from = if from >= r.time.len() { 0 } else { from };
+        let mut dofs = BTreeMap::new();
+        for (d, dof) in DOF.iter().enumerate() {
+            let x: Vec<f64> = r.motion[from..].iter().map(|m| m[d]).collect();
+            let v: Vec<f64> = r.velocity[from..].iter().map(|m| m[d]).collect();
+            dofs.insert(dof.to_string(), stats(&x, &v));
+        }
+        s.modes.insert(name.clone(), dofs);
+        let mut man = BTreeMap::new();
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            let x: Vec<f64> = r.manifold[from..].iter().map(|m| m[k]).collect();
+            let v: Vec<f64> = x.windows(2).map(|w| (w[1] - w[0]) / dt).collect();
+            man.insert(axis.to_string(), stats(&x, &v));
+        }
+        s.manifold.insert(name.clone(), man);
+        s.pianc.insert(name.clone(), pianc(r, from, dt, limits));
+        if !r.lines.is_empty() || !r.fenders.is_empty() {
+            s.moorings.insert(name.clone(), mooring_summary(r, from));
+        }
+        if !r.platforms.is_empty() {
+            s.platforms.insert(name.clone(), r.platforms.clone());
+        }
+        s.run.insert(
+            name,
+            RunSummary {
+                steps: r.time.len(),
+                hydro_seconds: r.seconds.0,
+                external_seconds: r.seconds.1,
+                plugin_calls: r.plugin_calls,
+                plugin_files: r.plugin_files.clone(),
+            },
+        );
+    }
+    s
+}
+
+/// Writes `summary.json` = `{"case": …, "sea_states": [...]}`.
+pub fn write_summary(path: &Path, case_name: &str, seas: &[SeaStateSummary]) -> anyhow::Result<()> {
+    #[derive(Serialize)]
+    struct Top<'a> {
+        case: &'a str,
+        sea_states: &'a [SeaStateSummary],
+    }
+    let text = serde_json::to_string_pretty(&Top {
+        case: case_name,
+        sea_states: seas,
+    })?;
+    std::fs::write(path, text + "\n").map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
+}
+
+/// Writes the time series of one mode as CSV (header with units; full precision).
+pub fn write_csv(path: &Path, r: &ModeRecord) -> anyhow::Result<()> {
+    let f = std::fs::File::create(path).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+    let mut w = std::io::BufWriter::new(f);
+    let mut head = String::from("time_s");
+    for (d, u) in DOF.iter().zip(DOF_UNIT) {
+        write!(head, ",{d}_{u}")?;
+    }
+    for (d, u) in DOF.iter().zip(DOF_UNIT) {
+        write!(head, ",{d}_vel_{u}ps")?;
+    }
+    head.push_str(",manifold_x_m,manifold_y_m,manifold_z_m");
+    if !r.wave.is_empty() {
+        head.push_str(",wave_m");
+    }
+    for (n, _) in &r.lines {
+        write!(head, ",T_{n}_N")?;
+    }
+    for (n, _) in &r.fenders {
+        write!(head, ",R_{n}_N")?;
+    }
+    writeln!(w, "{head}")?;
+    for i in 0..r.time.len() {
+        let mut line = format!("{}", r.time[i]);
+        for v in r.motion[i].iter().chain(&r.velocity[i]).chain(&r.manifold[i]) {
+            write!(line, ",{v:e}")?;
+        }
+        if let Some(v) = r.wave.get(i) {
+            write!(line, ",{v:e}")?;
+        }
+        if let Some(row) = r.tensions.get(i) {
+            for v in row {
+                write!(line, ",{v:e}")?;
+            }
+        }
+        if let Some(row) = r.reactions.get(i) {
+            for v in row {
+                write!(line, ",{v:e}")?;
+            }
+        }
+        writeln!(w, "{line}")?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// The comparison table: per sea state, per mode, significant amplitudes per DOF, then the reduction
+/// of `active` against `conventional` in % ((conv − active)/conv × 100; positive = active smaller).
+pub fn table(seas: &[SeaStateSummary]) -> String {
+    let mut s = String::new();
+    for sea in seas {
+        let _ = writeln!(
+            s,
+            "{}: H4% = {} m (Hs = {:.2} m), Tp = {} s, gamma = {}, heading = {} deg — significant amplitude (2 sigma)",
+            sea.name, sea.h4, sea.hs, sea.tp, sea.gamma, sea.heading
+        );
+        let _ = write!(s, "  {:<22}", "mode");
+        for (d, u) in DOF.iter().zip(DOF_UNIT) {
+            let _ = write!(s, "{:>13}", format!("{d} ({u})"));
+        }
+        let _ = writeln!(s);
+        for (mode, dofs) in ordered(&sea.modes) {
+            let _ = write!(s, "  {mode:<22}");
+            for d in DOF {
+                let _ = write!(s, "{:>13.4}", dofs[d].significant);
+            }
+            let _ = writeln!(s);
+        }
+        if let (Some(a), Some(c)) = (sea.modes.get("active"), sea.modes.get("conventional")) {
+            let _ = write!(s, "  {:<22}", "active vs conv. (%)");
+            for d in DOF {
+                let (av, cv) = (a[d].significant, c[d].significant);
+                let red = if cv > 0.0 { format!("{:.1}", 100.0 * (cv - av) / cv) } else { "-".into() };
+                let _ = write!(s, "{red:>13}");
+            }
+            let _ = writeln!(s);
+        }
+        for (mode, p) in ordered(&sea.pianc) {
+            let worst = p
+                .iter()
+                .max_by(|a, b| a.1.percent_of_limit.total_cmp(&b.1.percent_of_limit));
+            if let Some((dof, c)) = worst {
+                let _ = writeln!(
+                    s,
+                    "  PIANC {mode:<16} worst: {dof} {:.1} % of {} {} ({}), exceeded {:.1} s",
+                    c.percent_of_limit, c.limit, if *dof == "sway" || *dof == "surge" || *dof == "heave" { "m" } else { "deg" },
+                    c.measure, c.exceedance_time
+                );
+            }
+        }
+        for (mode, m) in ordered(&sea.moorings) {
+            let _ = writeln!(
+                s,
+                "  moorings {mode:<13} max line {:.1} % MBL, max fender {:.1} % rated reaction",
+                m.max_line_percent_mbl, m.max_fender_percent_rated
+            );
+        }
+        for (mode, ps) in ordered(&sea.platforms) {
+            for p in ps {
+                let _ = writeln!(
+                    s,
+                    "  platform {mode:<13} #{}: max |stroke| {:.3} m, max |leg force| {:.0} kN, max util stroke/force/holding {:.0}/{:.0}/{:.0} %, alarm steps {}",
+                    p.unit,
+                    p.max_abs_stroke,
+                    p.max_abs_leg_force / 1e3,
+                    100.0 * p.max_util_stroke,
+                    100.0 * p.max_util_leg_force,
+                    100.0 * p.max_util_holding,
+                    p.alarm_steps
+                );
+            }
+        }
+    }
+    s
+}
+
+/// Map entries in report mode order (free, conventional, passive, active), then any others.
+fn ordered<V>(m: &BTreeMap<String, V>) -> Vec<(&str, &V)> {
+    let mut v: Vec<(&str, &V)> = m.iter().map(|(k, v)| (k.as_str(), v)).collect();
+    v.sort_by_key(|(k, _)| Mode::ALL.iter().position(|m| m.name() == *k).unwrap_or(usize::MAX));
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_of_a_sine() {
+        let n = 10_000;
+        let x: Vec<f64> = (0..n).map(|i| 1.0 + 0.5 * (2.0 * std::f64::consts::PI * i as f64 / 100.0).sin()).collect();
+        let s = stats(&x, &[-3.0, 2.0]);
+        assert!((s.max - 1.5).abs() < 1e-9 && (s.min - 0.5).abs() < 1e-9);
+        // σ of a sine = a/√2 → 2σ = 0.7071.
+        assert!((s.significant - 2.0 * 0.5 / 2f64.sqrt()).abs() < 1e-9);
+        assert!((s.rms - (1.0f64 + 0.125).sqrt()).abs() < 1e-9);
+        assert_eq!(s.max_velocity, 3.0);
+    }
+
+    #[test]
+    fn pianc_measures_and_exceedance() {
+        let mut r = ModeRecord::default();
+        for i in 0..100 {
+            let t = i as f64 * 0.1;
+            r.time.push(t);
+            // sway: 1.0 m for the second half; roll: ±1.5 deg square wave.
+            let sway = if i >= 50 { 2.5 } else { 0.0 };
+            let roll = if i % 2 == 0 { 1.5 } else { -1.5 };
+            r.motion.push([0.0, sway, 0.0, roll, 0.0, 0.0]);
+        }
+        let p = pianc(&r, 0, 0.1, &Limits::default());
+        let sway = p["sway"];
+        assert_eq!(sway.measure, "zero-to-peak");
+        assert!((sway.value - 2.5).abs() < 1e-12 && (sway.percent_of_limit - 125.0).abs() < 1e-9);
+        assert!((sway.exceedance_time - 5.0).abs() < 1e-9);
+        let roll = p["roll"];
+        assert!((roll.value - 3.0).abs() < 1e-12 && (roll.percent_of_limit - 150.0).abs() < 1e-9);
+        assert!((roll.exceedance_time - 10.0).abs() < 1e-9);
+        assert!(!p.contains_key("heave"));
+    }
+}

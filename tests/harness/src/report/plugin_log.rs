@@ -1,0 +1,220 @@
+//! The plugin's step log: where our `USER_FORCE` writes it, and what the harness reads from it.
+//!
+//! Our plugin (root `src/mooring/log.rs`, `src/mooring/config.rs`) writes into the configuration's
+//! `log.dir` (default `.`, relative to the configuration file's folder) the files
+//! `<prefix>-<UTC>-p<pid>-<n>.{events.log,csv,diag.csv}` (`prefix` default `fuzzymoor`), `n` counting
+//! runs within the process. After a plugin mode the harness picks this process's newest run (largest
+//! `n` for its pid), moves the files into the output folder as `<stem>_plugin.{csv,events.log,diag.csv}`
+//! and summarises the CSV: per platform unit `u<k>`, the columns `u<k>_stroke<l>_m`,
+//! `u<k>_leg_force<l>_N`, `u<k>_util_{stroke,leg_force,holding}`, `u<k>_alarm_*`, `u<k>_attached`.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+/// Extremes of one platform over a run, from the plugin's step CSV.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlatformSummary {
+    /// Unit number (1-based, as in the CSV's `u<k>_` prefix).
+    pub unit: usize,
+    /// Max |leg stroke from mid-stroke| over all legs (m).
+    pub max_abs_stroke: f64,
+    /// Max |leg axial force| over all legs (N).
+    pub max_abs_leg_force: f64,
+    /// Max stroke utilisation (fraction of the stroke limit).
+    pub max_util_stroke: f64,
+    /// Max leg-force utilisation (fraction of the capacity).
+    pub max_util_leg_force: f64,
+    /// Max pad holding utilisation (fraction of the holding capacity).
+    pub max_util_holding: f64,
+    /// Rows (logged steps) with any alarm ≥ warning.
+    pub alarm_steps: usize,
+    /// Highest alarm level seen (0 normal, 1 warning, 2 critical, 3 limit).
+    pub max_alarm: u32,
+    /// Rows with the pad detached.
+    pub detached_steps: usize,
+    /// Rows read.
+    pub rows: usize,
+}
+
+/// Where a configuration's logs go: (folder, prefix), read from its `log.dir` / `log.prefix`.
+pub fn log_location(config: &Path) -> anyhow::Result<(PathBuf, String)> {
+    let text = std::fs::read_to_string(config)
+        .map_err(|e| anyhow::anyhow!("cannot read plugin configuration {}: {e}", config.display()))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("{}:{}:{}: {e}", config.display(), e.line(), e.column()))?;
+    let base = config.parent().unwrap_or(Path::new("."));
+    let dir = v["log"]["dir"].as_str().unwrap_or(".");
+    let prefix = v["log"]["prefix"].as_str().unwrap_or("fuzzymoor").to_string();
+    Ok((base.join(dir), prefix))
+}
+
+/// Moves this process's newest run log from `dir` into `out` as `<stem>_plugin.*`; returns the new
+/// paths (empty when the plugin wrote none).
+pub fn collect(dir: &Path, prefix: &str, out: &Path, stem: &str) -> anyhow::Result<Vec<PathBuf>> {
+    let tag = format!("-p{}-", std::process::id());
+    let mut best: Option<(u64, String)> = None;
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return Ok(Vec::new());
+    };
+    for e in rd.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(base) = name.strip_suffix(".events.log") else {
+            continue;
+        };
+        if !base.starts_with(&format!("{prefix}-")) {
+            continue;
+        }
+        let Some(pos) = base.find(&tag) else { continue };
+        let Ok(n) = base[pos + tag.len()..].parse::<u64>() else {
+            continue;
+        };
+        if best.as_ref().is_none_or(|(b, _)| n > *b) {
+            best = Some((n, base.to_string()));
+        }
+    }
+    let Some((_, base)) = best else {
+        return Ok(Vec::new());
+    };
+    let mut moved = Vec::new();
+    for ext in ["csv", "events.log", "diag.csv"] {
+        let from = dir.join(format!("{base}.{ext}"));
+        if !from.exists() {
+            continue;
+        }
+        let to = out.join(format!("{stem}_plugin.{ext}"));
+        if std::fs::rename(&from, &to).is_err() {
+            std::fs::copy(&from, &to)
+                .map_err(|e| anyhow::anyhow!("cannot copy {} to {}: {e}", from.display(), to.display()))?;
+            let _ = std::fs::remove_file(&from);
+        }
+        moved.push(to);
+    }
+    Ok(moved)
+}
+
+/// Summarises the plugin's step CSV per platform unit.
+pub fn summarise(csv: &Path) -> anyhow::Result<Vec<PlatformSummary>> {
+    let text = std::fs::read_to_string(csv).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", csv.display()))?;
+    let mut lines = text.lines();
+    let Some(head) = lines.next() else {
+        return Ok(Vec::new());
+    };
+    let cols: Vec<&str> = head.split(',').collect();
+    let units = (1..)
+        .take_while(|u| cols.iter().any(|c| c.starts_with(&format!("u{u}_"))))
+        .count();
+    let idx = |pred: &dyn Fn(&str) -> bool| -> Vec<usize> {
+        cols.iter().enumerate().filter(|(_, c)| pred(c)).map(|(i, _)| i).collect()
+    };
+    struct U {
+        stroke: Vec<usize>,
+        force: Vec<usize>,
+        util: [Vec<usize>; 3],
+        alarms: Vec<usize>,
+        attached: Vec<usize>,
+    }
+    let spec: Vec<U> = (1..=units)
+        .map(|u| {
+            let p = format!("u{u}_");
+            U {
+                stroke: idx(&|c| c.starts_with(&format!("{p}stroke")) && c.ends_with("_m")),
+                force: idx(&|c| c.starts_with(&format!("{p}leg_force")) && c.ends_with("_N")),
+                util: [
+                    idx(&|c| c == format!("{p}util_stroke")),
+                    idx(&|c| c == format!("{p}util_leg_force")),
+                    idx(&|c| c == format!("{p}util_holding")),
+                ],
+                alarms: idx(&|c| c.starts_with(&format!("{p}alarm_"))),
+                attached: idx(&|c| c == format!("{p}attached")),
+            }
+        })
+        .collect();
+    let mut out: Vec<PlatformSummary> = (1..=units)
+        .map(|unit| PlatformSummary {
+            unit,
+            max_abs_stroke: 0.0,
+            max_abs_leg_force: 0.0,
+            max_util_stroke: 0.0,
+            max_util_leg_force: 0.0,
+            max_util_holding: 0.0,
+            alarm_steps: 0,
+            max_alarm: 0,
+            detached_steps: 0,
+            rows: 0,
+        })
+        .collect();
+    for (lineno, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let vals: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| -> anyhow::Result<f64> {
+            let s = vals.get(i).copied().unwrap_or("");
+            s.trim().parse::<f64>().map_err(|_| {
+                anyhow::anyhow!("{}:{}: column {:?}: {s:?} is not a number", csv.display(), lineno + 2, cols[i])
+            })
+        };
+        for (u, o) in spec.iter().zip(out.iter_mut()) {
+            o.rows += 1;
+            for &i in &u.stroke {
+                o.max_abs_stroke = o.max_abs_stroke.max(num(i)?.abs());
+            }
+            for &i in &u.force {
+                o.max_abs_leg_force = o.max_abs_leg_force.max(num(i)?.abs());
+            }
+            for (k, dst) in [&mut o.max_util_stroke, &mut o.max_util_leg_force, &mut o.max_util_holding]
+                .into_iter()
+                .enumerate()
+            {
+                for &i in &u.util[k] {
+                    *dst = dst.max(num(i)?);
+                }
+            }
+            let mut level = 0u32;
+            for &i in &u.alarms {
+                level = level.max(num(i)? as u32);
+            }
+            if level > 0 {
+                o.alarm_steps += 1;
+            }
+            o.max_alarm = o.max_alarm.max(level);
+            for &i in &u.attached {
+                if num(i)? == 0.0 {
+                    o.detached_steps += 1;
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_units_and_extremes() {
+        let dir = std::env::temp_dir().join(format!("aqwa_harness_plog_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("x.csv");
+        std::fs::write(
+            &p,
+            "step,time_s,u1_attached,u1_alarm_stroke,u1_util_stroke,u1_stroke1_m,u1_stroke2_m,u1_leg_force1_N,\
+u2_attached,u2_alarm_stroke,u2_util_stroke,u2_stroke1_m,u2_leg_force1_N\n\
+0,0,1,0,0.1,0.01,-0.2,100,1,0,0.2,0.3,-5\n\
+1,0.1,0,2,0.8,0.05,0.1,-300,1,0,0.1,0.1,7\n",
+        )
+        .unwrap();
+        let s = summarise(&p).unwrap();
+        assert_eq!(s.len(), 2);
+        assert_eq!((s[0].max_abs_stroke, s[0].max_abs_leg_force), (0.2, 300.0));
+        assert_eq!((s[0].alarm_steps, s[0].max_alarm, s[0].detached_steps), (1, 2, 1));
+        assert_eq!(s[0].max_util_stroke, 0.8);
+        assert_eq!((s[1].max_abs_stroke, s[1].alarm_steps, s[1].rows), (0.3, 0, 2));
+        std::fs::write(&p, "step,u1_stroke1_m\n0,abc\n").unwrap();
+        let e = summarise(&p).unwrap_err().to_string();
+        assert!(e.contains(":2:") && e.contains("u1_stroke1_m"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

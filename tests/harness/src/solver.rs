@@ -1,0 +1,431 @@
+//! Cummins-equation time-domain solver with AQWA's two-stage predictor–corrector call pattern
+//! (hydro-model.md §1.1, §1.4):
+//!
+//! `(M + A∞ + A_ext) ẍ + ∫₀ᵗ K(t−τ) ẋ(τ) dτ + C x = F_wave(t) − B_visc ẋ + F_ext`.
+//!
+//! Step (Heun type, §1.4): a₁ = a(t, xₙ, vₙ) [external force STAGE 1 at (t, xₙ)];
+//! x̃ = xₙ + Δt vₙ + ½Δt² a₁, ṽ = vₙ + Δt a₁; a₂ = a(t+Δt, x̃, ṽ) [STAGE 2 with TIME = t and the
+//! predicted state]; vₙ₊₁ = vₙ + ½Δt (a₁ + a₂), xₙ₊₁ = xₙ + ½Δt (vₙ + vₙ₊₁).
+//!
+//! Radiation memory: trapezoidal convolution over a ring buffer of committed velocities. The
+//! history part (all terms but the newest) is computed once per step and reused by stage 2 of
+//! that step and stage 1 of the next, so each stage adds only ½Δt K(0) ẋ. Only the DOF pairs
+//! that couple for a port–starboard symmetric hull are convolved, unless the database shows
+//! cross-group damping.
+//!
+//! Positions are the COG in the fixed reference axes (FRA, m) and small Euler angles (rad);
+//! the hydrodynamic model is linear about the equilibrium position `SimConfig::cog_fra`.
+
+use crate::hydro::{HydroDb, HydroError, RetardationKernel, ShipModel};
+use crate::waves::{WaveInput, WaveLoads};
+use nalgebra::{Matrix6, Vector3, Vector6};
+use std::time::Instant;
+
+/// AQWA's STAGE argument.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// STAGE 1: the state at TIME.
+    Predictor,
+    /// STAGE 2: the predicted state at TIME + TIMESTEP, with TIME unchanged.
+    Corrector,
+}
+
+/// What an external force sees at one call (AQWA semantics).
+#[derive(Debug, Clone, Copy)]
+pub struct ForceRequest<'a> {
+    /// AQWA TIME (s): t of the step for both stages.
+    pub time: f64,
+    /// Time step (s).
+    pub timestep: f64,
+    /// Stage of the call.
+    pub stage: Stage,
+    /// Step index n (t = n·Δt).
+    pub step: u64,
+    /// COG position in FRA (m) and Euler angles RX, RY, RZ (rad).
+    pub position: &'a Vector6<f64>,
+    /// COG velocity in FRA (m/s) and angular velocity (rad/s).
+    pub velocity: &'a Vector6<f64>,
+}
+
+/// Force/moment at the COG in FRA (N, N·m) and extra added mass (kg, kg·m, kg·m²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExternalLoad {
+    /// Force and moment at the COG, fixed-axis directions (N, N·m).
+    pub force: Vector6<f64>,
+    /// Added mass to add to the structure's at this stage.
+    pub added_mass: Matrix6<f64>,
+}
+
+impl ExternalLoad {
+    /// No force, no added mass.
+    pub fn zero() -> Self {
+        Self {
+            force: Vector6::zeros(),
+            added_mass: Matrix6::zeros(),
+        }
+    }
+}
+
+/// Anything that pushes on the ship: the AQWA plugin host, mooring lines, fenders, restraints.
+pub trait ExternalForce {
+    /// MODE 0: called once before the first step with the initial state; `cog` = COG in
+    /// definition axes (m).
+    fn start(
+        &mut self,
+        time: f64,
+        timestep: f64,
+        position: &Vector6<f64>,
+        velocity: &Vector6<f64>,
+        cog: &Vector3<f64>,
+    ) -> anyhow::Result<()>;
+    /// MODE 1: STAGE 1 at (t, xₜ), then STAGE 2 with time = t and the predicted state at t+Δt.
+    fn load(&mut self, req: &ForceRequest) -> anyhow::Result<ExternalLoad>;
+    /// MODE 99.
+    fn finish(&mut self) -> anyhow::Result<()>;
+}
+
+/// An external force that is always zero (free-floating ship).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoExternalForce;
+
+impl ExternalForce for NoExternalForce {
+    fn start(
+        &mut self,
+        _: f64,
+        _: f64,
+        _: &Vector6<f64>,
+        _: &Vector6<f64>,
+        _: &Vector3<f64>,
+    ) -> anyhow::Result<()> {
+        Ok(())
+    }
+    fn load(&mut self, _: &ForceRequest) -> anyhow::Result<ExternalLoad> {
+        Ok(ExternalLoad::zero())
+    }
+    fn finish(&mut self) -> anyhow::Result<()> {
+        Ok(())
+    }
+}
+
+/// Which A∞ the solver uses.
+///
+/// The default is [`InfiniteAddedMass::Ogilvie`]: the value consistent (Kramers–Kronig) with
+/// the B(ω) the kernel is built from, so the time-domain model reproduces the database A(ω) in
+/// the wave band. For the built-in database the direct BEM heave A∞ is 10 % below it (the
+/// damping above ~1.4 rad/s is spoilt by the coarse mesh/lid in 15 m of water), which would
+/// shift the heave period by 5 %.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InfiniteAddedMass {
+    /// The BEM value (WAMIT PER = 0 rows / AQWA HF block); Ogilvie if absent.
+    Direct,
+    /// Ogilvie's relation averaged over 0.3 rad/s … 0.7 ω_max ([`HydroDb::added_mass_ogilvie`]).
+    #[default]
+    Ogilvie,
+}
+
+/// Run settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimConfig {
+    /// Time step (s); AQWA's 0.1 s in the seed paper (§4.2).
+    pub dt: f64,
+    /// Record length (s); the number of steps is round(duration/dt).
+    pub duration: f64,
+    /// Retardation kernel length (s), ≥ 60 s recommended (hydro-model.md §1.2).
+    pub kernel_length: f64,
+    /// Equilibrium COG position in FRA (m).
+    pub cog_fra: Vector3<f64>,
+    /// Initial displacement from equilibrium (m, rad).
+    pub initial_displacement: Vector6<f64>,
+    /// Initial velocity (m/s, rad/s).
+    pub initial_velocity: Vector6<f64>,
+    /// A∞ choice.
+    pub infinite_added_mass: InfiniteAddedMass,
+}
+
+impl Default for SimConfig {
+    /// Δt 0.1 s, 3 h, kernel 120 s, COG at the origin, at rest, Ogilvie A∞.
+    fn default() -> Self {
+        Self {
+            dt: 0.1,
+            duration: 10_800.0,
+            kernel_length: 120.0,
+            cog_fra: Vector3::zeros(),
+            initial_displacement: Vector6::zeros(),
+            initial_velocity: Vector6::zeros(),
+            infinite_added_mass: InfiniteAddedMass::Ogilvie,
+        }
+    }
+}
+
+/// One committed step as seen by the observer: the state at `time` = n·Δt (the start of step
+/// n), the wave elevation there and the external load returned by STAGE 1 at that state.
+#[derive(Debug, Clone, Copy)]
+pub struct StepRecord {
+    /// Step index n.
+    pub step: u64,
+    /// Time (s).
+    pub time: f64,
+    /// COG position in FRA (m) and Euler angles (rad).
+    pub position: Vector6<f64>,
+    /// COG velocity (m/s) and angular velocity (rad/s).
+    pub velocity: Vector6<f64>,
+    /// Wave elevation at the COG's horizontal position (m).
+    pub wave_elevation: f64,
+    /// Wave force at the COG (first order + slow drift) (N, N·m).
+    pub wave_force: Vector6<f64>,
+    /// External load of STAGE 1.
+    pub external: ExternalLoad,
+}
+
+/// Timing of a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunStats {
+    /// Steps integrated.
+    pub steps: u64,
+    /// Wall time inside the external force (all MODE calls) (s).
+    pub external_seconds: f64,
+    /// Wall time of the hydrodynamics during the run (s).
+    pub hydro_seconds: f64,
+    /// Wall time of the set-up: kernel and wave-load precomputation (s).
+    pub precompute_seconds: f64,
+}
+
+/// A ready-to-run Cummins model.
+pub struct Simulation {
+    cfg: SimConfig,
+    steps: usize,
+    mass: Matrix6<f64>,
+    mass_inv: Matrix6<f64>,
+    stiffness: Matrix6<f64>,
+    damping: Matrix6<f64>,
+    k0_half: Matrix6<f64>,
+    /// (i, j, reversed weighted kernel K_ij[k]·w_k·Δt for k = L … 1)
+    pairs: Vec<(usize, usize, Vec<f64>)>,
+    hist_len: usize,
+    ring: [Vec<f64>; 6],
+    ring_pos: usize,
+    waves: WaveLoads,
+    precompute_seconds: f64,
+}
+
+impl Simulation {
+    /// Builds the kernel and the wave-load series for `ship` on `db`.
+    pub fn new(
+        ship: &ShipModel,
+        db: &HydroDb,
+        waves: &WaveInput,
+        cfg: SimConfig,
+    ) -> Result<Simulation, HydroError> {
+        let t0 = Instant::now();
+        let bad = |m: String| Err(HydroError::new("simulation config", 0, m));
+        if !(cfg.dt > 0.0 && cfg.duration >= 0.0 && cfg.kernel_length >= 2.0 * cfg.dt) {
+            return bad(format!(
+                "invalid dt {} / duration {} / kernel length {}",
+                cfg.dt, cfg.duration, cfg.kernel_length
+            ));
+        }
+        let steps = (cfg.duration / cfg.dt).round() as usize;
+        let ainf = match cfg.infinite_added_mass {
+            InfiniteAddedMass::Direct => db
+                .added_mass_inf
+                .unwrap_or_else(|| db.added_mass_infinite()),
+            InfiniteAddedMass::Ogilvie => db.added_mass_ogilvie(),
+        };
+        let mass = ship.mass_matrix + ainf;
+        let Some(mass_inv) = mass.try_inverse() else {
+            return bad("M + A∞ is singular".into());
+        };
+        let kernel = RetardationKernel::from_db(db, cfg.dt, cfg.kernel_length);
+        let nk = kernel.samples.len();
+        let hist_len = nk - 1;
+        // coupling pattern: symmetric groups unless the damping says otherwise
+        let bmax: Vec<f64> = (0..6)
+            .map(|i| {
+                db.damping
+                    .iter()
+                    .map(|b| b[(i, i)].abs())
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let group = |i: usize| if [0, 2, 4].contains(&i) { 0 } else { 1 };
+        let cross = db.damping.iter().any(|b| {
+            (0..6).any(|i| {
+                (0..6).any(|j| {
+                    group(i) != group(j) && b[(i, j)].abs() > 1e-3 * (bmax[i] * bmax[j]).sqrt()
+                })
+            })
+        });
+        let mut pairs = Vec::new();
+        for i in 0..6 {
+            for j in 0..6 {
+                if !cross && group(i) != group(j) {
+                    continue;
+                }
+                // history terms k = 1 … nk−1, weight ½ at the far end (trapezoid), reversed so
+                // index 0 multiplies the oldest velocity
+                let mut v: Vec<f64> = (1..nk)
+                    .rev()
+                    .map(|k| {
+                        kernel.samples[k][(i, j)] * cfg.dt * if k == nk - 1 { 0.5 } else { 1.0 }
+                    })
+                    .collect();
+                if v.iter().all(|x| *x == 0.0) {
+                    continue;
+                }
+                v.shrink_to_fit();
+                pairs.push((i, j, v));
+            }
+        }
+        let k0_half = kernel.samples[0] * (0.5 * cfg.dt);
+        let waves = WaveLoads::compute(db, waves, cfg.dt, steps + 1)?;
+        let ring = std::array::from_fn(|_| vec![0.0; 2 * hist_len]);
+        Ok(Simulation {
+            steps,
+            mass,
+            mass_inv,
+            stiffness: ship.stiffness,
+            damping: ship.viscous_damping,
+            k0_half,
+            pairs,
+            hist_len,
+            ring,
+            ring_pos: 0,
+            waves,
+            precompute_seconds: t0.elapsed().as_secs_f64(),
+            cfg,
+        })
+    }
+
+    /// Number of steps of the record.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// The precomputed wave loads.
+    pub fn wave_loads(&self) -> &WaveLoads {
+        &self.waves
+    }
+
+    /// Pushes a committed velocity into the history ring.
+    fn push_velocity(&mut self, v: &Vector6<f64>) {
+        let l = self.hist_len;
+        let p = self.ring_pos;
+        for d in 0..6 {
+            self.ring[d][p] = v[d];
+            self.ring[d][p + l] = v[d];
+        }
+        self.ring_pos = (p + 1) % l;
+    }
+
+    /// Convolution history Σ_{k≥1} w_k K_k v_{n+1−k} Δt for the velocities pushed so far.
+    fn history(&self) -> Vector6<f64> {
+        let l = self.hist_len;
+        let start = self.ring_pos; // oldest sample
+        let mut h = Vector6::zeros();
+        for (i, j, kr) in &self.pairs {
+            h[*i] += crate::waves::dot2(kr, &self.ring[*j][start..start + l]);
+        }
+        h
+    }
+
+    fn acceleration(
+        &self,
+        x_rel: &Vector6<f64>,
+        v: &Vector6<f64>,
+        hist: &Vector6<f64>,
+        k: usize,
+        ext: &ExternalLoad,
+    ) -> Vector6<f64> {
+        let fw = Vector6::from_column_slice(&self.waves.force[k]);
+        let f =
+            fw - hist - self.k0_half * v - self.stiffness * x_rel - self.damping * v + ext.force;
+        if ext.added_mass.iter().all(|a| *a == 0.0) {
+            self.mass_inv * f
+        } else {
+            let m = self.mass + ext.added_mass;
+            m.lu().solve(&f).unwrap_or_else(|| self.mass_inv * f)
+        }
+    }
+
+    /// Runs the whole record: `start()`, then per step STAGE 1 / STAGE 2, then `finish()`.
+    /// `observer` sees every committed step (after the corrector).
+    pub fn run(
+        &mut self,
+        ext: &mut dyn ExternalForce,
+        observer: &mut dyn FnMut(&StepRecord),
+    ) -> anyhow::Result<RunStats> {
+        let dt = self.cfg.dt;
+        let mut eq = Vector6::zeros();
+        eq.fixed_rows_mut::<3>(0).copy_from(&self.cfg.cog_fra);
+        let mut x = self.cfg.initial_displacement;
+        let mut v = self.cfg.initial_velocity;
+        let mut stats = RunStats {
+            precompute_seconds: self.precompute_seconds,
+            ..Default::default()
+        };
+        let run_start = Instant::now();
+        let mut ext_time = 0.0;
+        let pos0 = eq + x;
+        let te = Instant::now();
+        ext.start(0.0, dt, &pos0, &v, &self.cfg.cog_fra)?;
+        ext_time += te.elapsed().as_secs_f64();
+        // history for stage 1 of step 0: no past velocities
+        let mut hist = Vector6::zeros();
+        for n in 0..self.steps {
+            let t = n as f64 * dt;
+            let pos = eq + x;
+            let te = Instant::now();
+            let load1 = ext.load(&ForceRequest {
+                time: t,
+                timestep: dt,
+                stage: Stage::Predictor,
+                step: n as u64,
+                position: &pos,
+                velocity: &v,
+            })?;
+            ext_time += te.elapsed().as_secs_f64();
+            let a1 = self.acceleration(&x, &v, &hist, n, &load1);
+            let xp = x + v * dt + a1 * (0.5 * dt * dt);
+            let vp = v + a1 * dt;
+            // history at t_{n+1}: commit v_n
+            self.push_velocity(&v);
+            let hist_next = self.history();
+            let posp = eq + xp;
+            let te = Instant::now();
+            let load2 = ext.load(&ForceRequest {
+                time: t,
+                timestep: dt,
+                stage: Stage::Corrector,
+                step: n as u64,
+                position: &posp,
+                velocity: &vp,
+            })?;
+            ext_time += te.elapsed().as_secs_f64();
+            let a2 = self.acceleration(&xp, &vp, &hist_next, n + 1, &load2);
+            let v_new = v + (a1 + a2) * (0.5 * dt);
+            let x_new = x + (v + v_new) * (0.5 * dt);
+            observer(&StepRecord {
+                step: n as u64,
+                time: t,
+                position: pos,
+                velocity: v,
+                wave_elevation: self.waves.elevation[n],
+                wave_force: Vector6::from_column_slice(&self.waves.force[n]),
+                external: load1,
+            });
+            if !(x_new.iter().all(|q| q.is_finite()) && v_new.iter().all(|q| q.is_finite())) {
+                anyhow::bail!("motion became non-finite at t = {t} s (step {n})");
+            }
+            x = x_new;
+            v = v_new;
+            hist = hist_next;
+            stats.steps += 1;
+        }
+        let te = Instant::now();
+        ext.finish()?;
+        ext_time += te.elapsed().as_secs_f64();
+        stats.external_seconds = ext_time;
+        stats.hydro_seconds = run_start.elapsed().as_secs_f64() - ext_time;
+        Ok(stats)
+    }
+}

@@ -1,0 +1,158 @@
+//! The host against our real cdylib (`libuser_force64.so`, built on demand): AQWA's call count and
+//! stage bookkeeping, seen both from the host and from the plugin's own diagnostic log of the raw
+//! arguments it received (I_CONTROL(3) = 1, plugin README), and run-to-run reproducibility.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use aqwa_harness::case::{Case, Mode};
+use aqwa_harness::host::{PluginHost, Profile, ensure_default_plugin};
+use aqwa_harness::report::plugin_log;
+use aqwa_harness::run::{Model, run_mode};
+use aqwa_harness::solver::{SimConfig, Simulation};
+use aqwa_harness::waves::{SeaState, WaveInput};
+use nalgebra::Vector6;
+
+fn plugin() -> &'static Path {
+    static LIB: OnceLock<PathBuf> = OnceLock::new();
+    LIB.get_or_init(|| ensure_default_plugin(Profile::current()).expect("building our plugin"))
+}
+
+fn model() -> &'static Model {
+    static M: OnceLock<Model> = OnceLock::new();
+    M.get_or_init(|| Model::lng_default().expect("default database"))
+}
+
+fn out_dir(tag: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("host_plugin_{tag}"));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn call_count_and_stages_with_the_real_plugin() {
+    let m = model();
+    let case = Case::default_case();
+    let n_steps = 150u64; // 15 s
+    let cfg = SimConfig {
+        dt: case.dt,
+        duration: n_steps as f64 * case.dt,
+        kernel_length: case.kernel_length,
+        cog_fra: m.ship.cog,
+        ..SimConfig::default()
+    };
+    let wave = WaveInput::Irregular(SeaState::from_h4(1.8, 9.0, 3.3, 90.0, 3));
+    let mut sim = Simulation::new(&m.ship, &m.db, &wave, cfg).unwrap();
+    let config = case.resolve(case.plugin.active_config.as_ref().unwrap());
+    let mut host = PluginHost::open(plugin()).unwrap();
+    host.env.push(("FUZZYMOOR_CONFIG".into(), config.display().to_string()));
+    host.i_control[2] = 1; // I_CONTROL(3) = 1: diagnostic log of every call's raw arguments
+    host.record_calls = true;
+    let mut committed = Vec::new();
+    let stats = sim
+        .run(&mut host, &mut |s| committed.push((s.time, s.position)))
+        .unwrap();
+    assert_eq!(stats.steps, n_steps);
+    let c = host.counts();
+    assert_eq!((c.mode0, c.stage1, c.stage2, c.mode99), (1, n_steps, n_steps, 1));
+    assert_eq!(c.total(), 2 * n_steps + 2);
+
+    // Host side: (MODE 0), then (1,1,t_n) (1,2,t_n) with t_n = n·dt, then (MODE 99).
+    let calls = host.calls().to_vec();
+    assert_eq!(calls.first().unwrap().mode, 0);
+    assert_eq!(calls.last().unwrap().mode, 99);
+    for (n, pair) in calls[1..calls.len() - 1].chunks(2).enumerate() {
+        let t = (n as f64 * case.dt) as f32;
+        assert_eq!((pair[0].mode, pair[0].stage, pair[0].time), (1, 1, t));
+        assert_eq!((pair[1].mode, pair[1].stage, pair[1].time), (1, 2, t), "STAGE 2 keeps TIME = t");
+        // STAGE 1 carries the committed state at t_n.
+        let p = committed[n].1;
+        assert_eq!(pair[0].position, std::array::from_fn(|i| p[i] as f32));
+    }
+    // STAGE 2's state is the prediction for t + dt: close to, but not the same as, the state
+    // committed there (sway moves in beam seas).
+    let (s2, next) = (calls[2 * 100 + 2].position, committed[101].1);
+    assert_ne!(s2[1], next[1] as f32);
+    assert!((f64::from(s2[1]) - next[1]).abs() < 1e-3);
+
+    // Plugin side: the raw arguments it logged are exactly what the host passed.
+    let dir = out_dir("diag");
+    let (log_dir, prefix) = plugin_log::log_location(&config).unwrap();
+    let files = plugin_log::collect(&log_dir, &prefix, &dir, "diag").unwrap();
+    drop(host);
+    let diag = files
+        .iter()
+        .find(|p| p.to_string_lossy().ends_with(".diag.csv"))
+        .expect("the plugin wrote a diagnostic log");
+    let text = std::fs::read_to_string(diag).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let logged: Vec<_> = calls
+        .iter()
+        .filter(|c| rows.iter().any(|r| r[0] == c.mode.to_string()))
+        .collect();
+    let mode1: Vec<&Vec<&str>> = rows.iter().filter(|r| r[0] == "1").collect();
+    assert_eq!(mode1.len() as u64, 2 * n_steps, "every MODE 1 call logged");
+    let host_mode1: Vec<_> = logged.iter().filter(|c| c.mode == 1).collect();
+    for (r, h) in mode1.iter().zip(&host_mode1) {
+        assert_eq!(r[1].parse::<i32>().unwrap(), h.stage);
+        assert_eq!(r[2].parse::<f32>().unwrap().to_bits(), h.time.to_bits());
+        assert_eq!(r[3].parse::<f32>().unwrap(), case.dt as f32);
+        assert_eq!(r[4], "1", "NSTRUC");
+        assert_eq!(r[5], "0", "ERRORFLAG passed in as 0");
+        for k in 0..6 {
+            assert_eq!(r[6 + k].parse::<f32>().unwrap().to_bits(), h.position[k].to_bits());
+        }
+    }
+}
+
+fn active_case() -> Case {
+    let mut c = Case::default_case();
+    c.modes = vec![Mode::Conventional, Mode::Active];
+    c
+}
+
+#[test]
+fn same_seed_is_bit_identical_and_another_seed_is_not() {
+    let m = model();
+    let case = active_case();
+    let sea = case.sea_states[1].clone();
+    let mut other = sea.clone();
+    other.seed += 1;
+    for mode in [Mode::Conventional, Mode::Active] {
+        let run = |s: &aqwa_harness::case::SeaState| {
+            run_mode(m, &case, s, mode, 20.0, Some(plugin()), None, &mut |_| {}).unwrap()
+        };
+        let (a, b, c) = (run(&sea), run(&sea), run(&other));
+        let bits = |r: &aqwa_harness::report::ModeRecord| -> Vec<u64> {
+            r.motion.iter().flatten().chain(r.velocity.iter().flatten()).map(|v| v.to_bits()).collect()
+        };
+        assert_eq!(a.time.len(), 200);
+        assert_eq!(bits(&a), bits(&b), "{mode}: same seed must give bit-identical motions");
+        assert_ne!(bits(&a), bits(&c), "{mode}: another seed must change the motions");
+        let tensions = |r: &aqwa_harness::report::ModeRecord| -> Vec<u64> {
+            r.tensions.iter().flatten().map(|v| v.to_bits()).collect()
+        };
+        assert_eq!(tensions(&a), tensions(&b));
+    }
+}
+
+#[test]
+fn passive_and_active_differ_and_use_their_configs() {
+    let m = model();
+    let case = active_case();
+    let sea = case.sea_states[1].clone();
+    let dir = out_dir("modes");
+    let p = run_mode(m, &case, &sea, Mode::Passive, 30.0, Some(plugin()), Some(&dir), &mut |_| {}).unwrap();
+    let a = run_mode(m, &case, &sea, Mode::Active, 30.0, Some(plugin()), Some(&dir), &mut |_| {}).unwrap();
+    assert_eq!((p.plugin_calls, a.plugin_calls), (602, 602));
+    // Each mode's log came from its own configuration (log prefixes differ) and was moved out.
+    assert!(p.plugin_files.iter().any(|f| f == &format!("{}_passive_plugin.csv", sea.file_stem())));
+    assert!(a.plugin_files.iter().any(|f| f == &format!("{}_active_plugin.csv", sea.file_stem())));
+    assert_eq!(p.platforms.len(), 2);
+    assert!(p.platforms.iter().all(|u| u.rows == 300 && u.max_abs_stroke > 0.0));
+    // The fuzzy controller changes the platform forces, so the motions differ.
+    let sway = |r: &aqwa_harness::report::ModeRecord| r.motion.iter().map(|x| x[1]).collect::<Vec<_>>();
+    assert_ne!(sway(&p), sway(&a));
+    let _ = Vector6::<f64>::zeros();
+}

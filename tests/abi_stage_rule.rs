@@ -65,7 +65,7 @@ fn config(dir: &Path) {
     set_env("FUZZYMOOR_CONFIG", &p);
 }
 
-fn run(extras: &[Vec<Extra>]) -> Committed {
+fn run(extras: &[Vec<(Extra, bool)>]) -> Committed {
     let d = temp_dir("stage-rule");
     set_env("FUZZYMOOR_LOG_DIR", &d);
     config(&d);
@@ -94,32 +94,40 @@ fn run(extras: &[Vec<Extra>]) -> Committed {
         s1.velocity.copy_from_slice(&v);
         assert_eq!(s1.run(), 0);
         let first: Vec<u32> = s1.force.iter().map(|x| x.to_bits()).collect();
-        for e in extras.get(n).into_iter().flatten() {
-            match e {
-                Extra::Stage2(xp, xv) => {
-                    let mut s2 = s1.clone();
-                    s2.stage = 2;
-                    s2.position.copy_from_slice(xp);
-                    s2.velocity.copy_from_slice(xv);
-                    assert_eq!(s2.run(), 0);
-                }
-                Extra::RepeatStage1 => {
-                    let mut again = s1.clone();
-                    assert_eq!(again.run(), 0);
-                    let bits: Vec<u32> = again.force.iter().map(|x| x.to_bits()).collect();
-                    assert_eq!(
-                        bits, first,
-                        "a repeated STAGE 1 re-evaluates to the same force"
-                    );
-                }
-            }
-        }
-        forces.push(first);
         let mut s2 = s1.clone();
         s2.stage = 2;
         s2.position.copy_from_slice(&pp);
         s2.velocity.copy_from_slice(&vp);
-        assert_eq!(s2.run(), 0);
+        // Extras go before or after the regular STAGE 2 of the step.
+        for after in [false, true] {
+            if after {
+                assert_eq!(s2.run(), 0);
+            }
+            for (e, e_after) in extras.get(n).into_iter().flatten() {
+                if *e_after != after {
+                    continue;
+                }
+                match e {
+                    Extra::Stage2(xp, xv) => {
+                        let mut x = s1.clone();
+                        x.stage = 2;
+                        x.position.copy_from_slice(xp);
+                        x.velocity.copy_from_slice(xv);
+                        assert_eq!(x.run(), 0);
+                    }
+                    Extra::RepeatStage1 => {
+                        let mut again = s1.clone();
+                        assert_eq!(again.run(), 0);
+                        let bits: Vec<u32> = again.force.iter().map(|x| x.to_bits()).collect();
+                        assert_eq!(
+                            bits, first,
+                            "a repeated STAGE 1 re-evaluates to the same force"
+                        );
+                    }
+                }
+            }
+        }
+        forces.push(first);
     }
     let mut e = Call::new(99, &cogs);
     e.time = STEPS as f32 * DT;
@@ -187,7 +195,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
     #[test]
     fn extra_stage2_and_repeated_stage1_change_nothing_committed(
-        extras in prop::collection::vec(prop::collection::vec(extra(), 0..4), STEPS)
+        extras in prop::collection::vec(prop::collection::vec((extra(), any::<bool>()), 0..4), STEPS)
     ) {
         let _g = serial();
         let b = baseline();

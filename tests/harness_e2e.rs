@@ -38,7 +38,10 @@ fn default_case_runs_all_modes_and_writes_every_output() {
                     d["min"].as_f64().unwrap(),
                     d["significant"].as_f64().unwrap(),
                 );
-                assert!(max >= min && sig >= 0.0 && sig <= max - min + 1e-12, "{name} {mode} {dof}");
+                assert!(
+                    max >= min && sig >= 0.0 && sig <= max - min + 1e-12,
+                    "{name} {mode} {dof}"
+                );
                 assert!(d["rms"].as_f64().unwrap() >= 0.0);
                 assert!(d["max_velocity"].as_f64().unwrap() >= 0.0);
             }
@@ -46,17 +49,46 @@ fn default_case_runs_all_modes_and_writes_every_output() {
             let csv = std::fs::read_to_string(out.join(format!("{name}_{mode}.csv"))).unwrap();
             assert_eq!(csv.lines().count(), 401, "{name}_{mode}.csv");
             assert!(csv.starts_with("time_s,surge_m,sway_m,heave_m,roll_deg,pitch_deg,yaw_deg"));
-            assert!(s["pianc"][mode]["sway"]["percent_of_limit"].as_f64().is_some());
+            assert!(
+                s["pianc"][mode]["sway"]["percent_of_limit"]
+                    .as_f64()
+                    .is_some()
+            );
             assert!(s["manifold"][mode]["y"]["significant"].as_f64().is_some());
         }
         // Beam seas: sway and roll respond in every mode.
-        assert!(s["modes"]["conventional"]["sway"]["significant"].as_f64().unwrap() > 0.0);
-        assert!(s["modes"]["active"]["roll"]["significant"].as_f64().unwrap() > 0.0);
+        assert!(
+            s["modes"]["conventional"]["sway"]["significant"]
+                .as_f64()
+                .unwrap()
+                > 0.0
+        );
+        assert!(
+            s["modes"]["active"]["roll"]["significant"]
+                .as_f64()
+                .unwrap()
+                > 0.0
+        );
         // Conventional: 16 lines and 4 fenders reported; plugin modes: 2 platforms from its log.
-        assert_eq!(s["moorings"]["conventional"]["lines"].as_object().unwrap().len(), 16);
-        assert_eq!(s["moorings"]["conventional"]["fenders"].as_object().unwrap().len(), 4);
+        assert_eq!(
+            s["moorings"]["conventional"]["lines"]
+                .as_object()
+                .unwrap()
+                .len(),
+            16
+        );
+        assert_eq!(
+            s["moorings"]["conventional"]["fenders"]
+                .as_object()
+                .unwrap()
+                .len(),
+            4
+        );
         assert_eq!(s["platforms"]["active"].as_array().unwrap().len(), 2);
-        assert_eq!(s["run"]["active"]["plugin_calls"].as_u64(), Some(2 * 400 + 2));
+        assert_eq!(
+            s["run"]["active"]["plugin_calls"].as_u64(),
+            Some(2 * 400 + 2)
+        );
         assert!(out.join(format!("{name}_active_plugin.csv")).exists());
         let svg = std::fs::read_to_string(out.join(format!("{name}_motions.svg"))).unwrap();
         assert!(svg.contains("<svg") && svg.contains("active: roll (deg)"));

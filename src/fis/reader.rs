@@ -679,7 +679,7 @@ fn parse_var(
     for e in mf_entries {
         let (mname, ty, ptext) = split_mf(&e.value)
             .map_err(|m| cx.at(e.line, FisErrorKind::Syntax(m)))?;
-        if let Some(close) = ptext.rfind(']') {
+        if let Some(close) = ptext.find(']').filter(|_| ptext.starts_with('[')) {
             if !ptext[close + 1..].trim().is_empty() {
                 return Err(type2(
                     cx,

@@ -57,7 +57,9 @@ impl FromStr for Mode {
         Mode::ALL
             .into_iter()
             .find(|m| m.name() == s.trim())
-            .ok_or_else(|| format!("unknown mode {s:?} (expected free, conventional, passive or active)"))
+            .ok_or_else(|| {
+                format!("unknown mode {s:?} (expected free, conventional, passive or active)")
+            })
     }
 }
 
@@ -104,7 +106,13 @@ impl SeaState {
     pub fn file_stem(&self) -> String {
         self.name
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect()
     }
 
@@ -163,7 +171,9 @@ impl MooringCase {
 
     /// The fenders to use.
     pub fn fenders(&self) -> Vec<FenderSpec> {
-        self.fenders.clone().unwrap_or_else(moorings::default_fenders)
+        self.fenders
+            .clone()
+            .unwrap_or_else(moorings::default_fenders)
     }
 }
 
@@ -181,8 +191,6 @@ pub struct PluginCase {
     pub i_control: Vec<i32>,
     /// R_CONTROL values (RUFC), at most 100, the rest 0.
     pub r_control: Vec<f32>,
-    /// Where the plugin writes its step log CSV (passed as `FUZZYMOOR_LOG`); `null` = `DIR/<sea>_<mode>_plugin.csv`.
-    pub log: Option<PathBuf>,
 }
 
 impl Default for PluginCase {
@@ -193,7 +201,6 @@ impl Default for PluginCase {
             active_config: Some(PathBuf::from("fis/lng_berth.json")),
             i_control: Vec::new(),
             r_control: Vec::new(),
-            log: None,
         }
     }
 }
@@ -232,7 +239,9 @@ impl Default for Limits {
 impl Limits {
     /// Limits in DOF order (surge … yaw).
     pub fn as_array(&self) -> [Option<f64>; 6] {
-        [self.surge, self.sway, self.heave, self.roll, self.pitch, self.yaw]
+        [
+            self.surge, self.sway, self.heave, self.roll, self.pitch, self.yaw,
+        ]
     }
 }
 
@@ -289,7 +298,14 @@ pub struct CaseError {
 impl fmt::Display for CaseError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.line > 0 {
-            write!(f, "{}:{}:{}: {}", self.file.display(), self.line, self.column, self.message)
+            write!(
+                f,
+                "{}:{}:{}: {}",
+                self.file.display(),
+                self.line,
+                self.column,
+                self.message
+            )
         } else {
             write!(f, "{}: {}", self.file.display(), self.message)
         }
@@ -301,7 +317,9 @@ impl std::error::Error for CaseError {}
 impl Case {
     /// The built-in default: the seed paper's LNG carrier (Table 1) at its berth, port side to the quay,
     /// beam seas (heading 90°), H4% = 0.8 m and 1.8 m (seed §4.3) with Tp = 9 s and γ = 3.3 (the
-    /// hydro-model.md §5.3 reference condition), all four modes, 300 s per run at Δt = 0.1 s.
+    /// hydro-model.md §5.3 reference condition), all four modes, 1800 s per run at Δt = 0.1 s (several
+    /// slow-drift cycles; the whole default run takes a few seconds in release mode), statistics after
+    /// a 60 s start transient (the plugin ramps its forces in over 20 s, `fis/lng_berth.json`).
     pub fn default_case() -> Self {
         let sea = |h4: f64| SeaState {
             name: format!("h4-{h4}m"),
@@ -313,7 +331,7 @@ impl Case {
         };
         Self {
             name: "LNG carrier at berth, beam seas (seed paper §4.2–4.3)".into(),
-            duration: 300.0,
+            duration: 1800.0,
             dt: 0.1,
             kernel_length: 120.0,
             modes: Mode::ALL.to_vec(),
@@ -321,7 +339,7 @@ impl Case {
             // Liquid manifold: midship, on deck (z = 27 − 12 = 15 m above the waterline, seed Table 1)
             // plus ~2 m of manifold platform, 5 m inboard of the port side.
             manifold: [0.0, 20.0, 17.0],
-            transient: 30.0,
+            transient: 60.0,
             moorings: MooringCase::default(),
             plugin: PluginCase::default(),
             limits: Limits::default(),
@@ -348,7 +366,12 @@ impl Case {
             file: file.to_path_buf(),
             line: e.line(),
             column: e.column(),
-            message: e.to_string().split(" at line ").next().unwrap_or_default().to_string(),
+            message: e
+                .to_string()
+                .split(" at line ")
+                .next()
+                .unwrap_or_default()
+                .to_string(),
         })?;
         case.validate().map_err(|message| CaseError {
             file: file.to_path_buf(),
@@ -368,10 +391,13 @@ impl Case {
         if !pos(self.duration) || self.duration < 2.0 * self.dt {
             return Err(format!("duration = {} s: must be ≥ 2 dt", self.duration));
         }
-        if !(self.kernel_length >= 10.0 * self.dt) {
-            return Err(format!("kernel_length = {} s: must be ≥ 10 dt", self.kernel_length));
+        if self.kernel_length.is_nan() || self.kernel_length < 10.0 * self.dt {
+            return Err(format!(
+                "kernel_length = {} s: must be ≥ 10 dt",
+                self.kernel_length
+            ));
         }
-        if !(self.transient >= 0.0) {
+        if self.transient.is_nan() || self.transient < 0.0 {
             return Err("transient must be ≥ 0".into());
         }
         if self.modes.is_empty() {
@@ -381,14 +407,31 @@ impl Case {
             return Err("sea_states is empty".into());
         }
         for (i, s) in self.sea_states.iter().enumerate() {
-            if !(s.h4.is_finite() && s.h4 >= 0.0) || !pos(s.tp) || !(s.gamma >= 1.0) || !s.heading.is_finite() {
+            let ok = s.h4.is_finite()
+                && s.h4 >= 0.0
+                && pos(s.tp)
+                && s.gamma.is_finite()
+                && s.gamma >= 1.0
+                && s.heading.is_finite();
+            if !ok {
                 return Err(format!(
                     "sea_states[{i}] ({:?}): need h4 ≥ 0, tp > 0, gamma ≥ 1, finite heading",
                     s.name
                 ));
             }
+            if self.sea_states[..i]
+                .iter()
+                .any(|o| o.file_stem() == s.file_stem())
+            {
+                return Err(format!(
+                    "sea_states[{i}]: name {:?} repeats an earlier one (output files would clash)",
+                    s.name
+                ));
+            }
             if s.name.is_empty() || s.name.contains(['/', '\\']) {
-                return Err(format!("sea_states[{i}]: name must be non-empty and contain no slashes"));
+                return Err(format!(
+                    "sea_states[{i}]: name must be non-empty and contain no slashes"
+                ));
             }
         }
         if self.plugin.i_control.len() > 100 || self.plugin.r_control.len() > 100 {
@@ -432,7 +475,10 @@ mod tests {
 
     #[test]
     fn modes_parse() {
-        assert_eq!(parse_modes("free,active").unwrap(), [Mode::Free, Mode::Active]);
+        assert_eq!(
+            parse_modes("free,active").unwrap(),
+            [Mode::Free, Mode::Active]
+        );
         assert!(parse_modes("free,free").is_err());
         assert!(parse_modes("fre").is_err());
         assert!(parse_modes("").is_err());

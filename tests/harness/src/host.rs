@@ -121,7 +121,11 @@ impl fmt::Display for HostError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             HostError::Load { path, message } => {
-                write!(f, "cannot load USER_FORCE library {}: {message}", path.display())
+                write!(
+                    f,
+                    "cannot load USER_FORCE library {}: {message}",
+                    path.display()
+                )
             }
             HostError::Symbol { path, message } => write!(
                 f,
@@ -157,7 +161,10 @@ impl fmt::Display for HostError {
                 "USER_FORCE returned a non-finite {argument}[{index}] at TIME {time} s"
             ),
             HostError::InputModified { argument, time } => {
-                write!(f, "USER_FORCE wrote into its input {argument} at TIME {time} s")
+                write!(
+                    f,
+                    "USER_FORCE wrote into its input {argument} at TIME {time} s"
+                )
             }
             HostError::Sequence(m) => write!(f, "AQWA call sequence broken: {m}"),
         }
@@ -198,10 +205,11 @@ impl fmt::Debug for UserForceLibrary {
 impl UserForceLibrary {
     /// Opens the shared library at `path` (`RTLD_NOW | RTLD_LOCAL`) and resolves `USER_FORCE`.
     pub fn open(path: &Path) -> Result<Self, HostError> {
-        let c_path = CString::new(path.as_os_str().as_encoded_bytes()).map_err(|_| HostError::Load {
-            path: path.to_path_buf(),
-            message: "path contains a NUL byte".into(),
-        })?;
+        let c_path =
+            CString::new(path.as_os_str().as_encoded_bytes()).map_err(|_| HostError::Load {
+                path: path.to_path_buf(),
+                message: "path contains a NUL byte".into(),
+            })?;
         // SAFETY: c_path is a valid NUL-terminated string; dlopen has no other preconditions.
         let handle = unsafe { libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
         if handle.is_null() {
@@ -524,7 +532,9 @@ impl PluginHost {
         velocity: &Vector6<f64>,
     ) -> Result<PluginOutput, HostError> {
         if !self.running {
-            return Err(HostError::Sequence("MODE 1 outside MODE 0 … MODE 99".into()));
+            return Err(HostError::Sequence(
+                "MODE 1 outside MODE 0 … MODE 99".into(),
+            ));
         }
         match stage {
             1 => {
@@ -668,7 +678,10 @@ pub fn ensure_default_plugin(profile: Profile) -> anyhow::Result<PathBuf> {
         .stderr(std::process::Stdio::inherit());
     let out = match cmd.output() {
         Ok(o) => o,
-        Err(e) => return fallback_plugin(&root, profile).with_context(|| format!("cannot run {cargo:?}: {e}")),
+        Err(e) => {
+            return fallback_plugin(&root, profile)
+                .with_context(|| format!("cannot run {cargo:?}: {e}"));
+        }
     };
     if !out.status.success() {
         anyhow::bail!(
@@ -718,7 +731,12 @@ fn fallback_plugin(root: &Path, profile: Profile) -> anyhow::Result<PathBuf> {
     let lib = target.join(profile.dir()).join(plugin_file_name());
     let built = std::fs::metadata(&lib)
         .and_then(|m| m.modified())
-        .map_err(|_| anyhow::anyhow!("{} does not exist; build it with `cargo build --lib -p fuzzymoor`", lib.display()))?;
+        .map_err(|_| {
+            anyhow::anyhow!(
+                "{} does not exist; build it with `cargo build --lib -p fuzzymoor`",
+                lib.display()
+            )
+        })?;
     if newest_mtime(&root.join("src")).is_some_and(|src| src > built) {
         anyhow::bail!(
             "{} is older than the sources in {}; rebuild with `cargo build --lib -p fuzzymoor`",
@@ -742,7 +760,10 @@ impl crate::solver::ExternalForce for PluginHost {
         Ok(self.start_raw(time, timestep, position, velocity, cog)?)
     }
 
-    fn load(&mut self, req: &crate::solver::ForceRequest) -> anyhow::Result<crate::solver::ExternalLoad> {
+    fn load(
+        &mut self,
+        req: &crate::solver::ForceRequest,
+    ) -> anyhow::Result<crate::solver::ExternalLoad> {
         let stage = match req.stage {
             crate::solver::Stage::Predictor => 1,
             crate::solver::Stage::Corrector => 2,

@@ -150,7 +150,7 @@ impl MooringLine {
         let fair = Vector3::from(spec.fairlead);
         let bollard = Vector3::from(spec.bollard);
         let l_init = (fair - bollard).norm();
-        if !(l_init > 0.1) {
+        if l_init.is_nan() || l_init <= 0.1 {
             return bad("fairlead and bollard coincide");
         }
         // Strain at pretension: c2 ε² + c1 ε − T0/MBL = 0 (positive root).
@@ -279,7 +279,10 @@ impl Pchip {
         if n < 2 || y.len() != n {
             return Err(MooringError("a curve needs at least 2 points".into()));
         }
-        if x.windows(2).any(|w| !(w[1] > w[0])) || x.iter().chain(&y).any(|v| !v.is_finite()) {
+        if x.windows(2)
+            .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+            || x.iter().chain(&y).any(|v| !v.is_finite())
+        {
             return Err(MooringError(
                 "curve x values must be finite and strictly increasing".into(),
             ));
@@ -371,7 +374,8 @@ impl Fender {
             return bad("friction and damping must be ≥ 0");
         }
         let (x, y): (Vec<f64>, Vec<f64>) = spec.curve.iter().map(|p| (p[0], p[1])).unzip();
-        let curve = Pchip::new(x, y).map_err(|e| MooringError(format!("fender {:?}: {}", spec.name, e.0)))?;
+        let curve = Pchip::new(x, y)
+            .map_err(|e| MooringError(format!("fender {:?}: {}", spec.name, e.0)))?;
         Ok(Self {
             spec: spec.clone(),
             r_body: Vector3::from(spec.contact) - cog_def,
@@ -385,7 +389,8 @@ impl Fender {
         if deflection <= 0.0 {
             0.0
         } else {
-            (self.spec.rated_reaction * self.curve.eval(100.0 * deflection / self.spec.height)).max(0.0)
+            (self.spec.rated_reaction * self.curve.eval(100.0 * deflection / self.spec.height))
+                .max(0.0)
         }
     }
 
@@ -467,7 +472,8 @@ impl WeakRestraint {
         }
         let w = 2.0 * std::f64::consts::PI / spec.period;
         let stiffness = inertia.map(|m| m * w * w);
-        let damping = std::array::from_fn(|i| 2.0 * spec.damping_ratio * (stiffness[i] * inertia[i]).sqrt());
+        let damping =
+            std::array::from_fn(|i| 2.0 * spec.damping_ratio * (stiffness[i] * inertia[i]).sqrt());
         Ok(Self {
             stiffness,
             damping,
@@ -479,7 +485,8 @@ impl WeakRestraint {
     pub fn evaluate(&self, position: &Vector6<f64>, velocity: &Vector6<f64>) -> Vector6<f64> {
         let mut f = Vector6::zeros();
         for (i, dof) in [0usize, 1, 5].into_iter().enumerate() {
-            f[dof] = -self.stiffness[i] * (position[dof] - self.origin[dof]) - self.damping[i] * velocity[dof];
+            f[dof] = -self.stiffness[i] * (position[dof] - self.origin[dof])
+                - self.damping[i] * velocity[dof];
         }
         f
     }
@@ -522,7 +529,9 @@ impl MooringSystem {
             .collect::<Result<_, _>>()?;
         let k0 = Kinematics::new(origin, &Vector6::zeros());
         let pull: f64 = lines.iter().map(|l| l.evaluate(&k0).0[1]).sum();
-        let auto: Vec<usize> = (0..fenders.len()).filter(|&i| fenders[i].face_y.is_none()).collect();
+        let auto: Vec<usize> = (0..fenders.len())
+            .filter(|&i| fenders[i].face_y.is_none())
+            .collect();
         let mut built = Vec::with_capacity(fenders.len());
         for (i, s) in fenders.iter().enumerate() {
             let mut f = Fender::new(s, cog_def, None)?;
@@ -588,8 +597,9 @@ impl MooringSystem {
 /// on the port side (y = +B/2 = +25 m); bollards at `quay_y` + the table's distance behind the
 /// fender line, at `bollard_z` above still water.
 pub fn default_lines(quay_y: f64, bollard_z: f64) -> Vec<LineSpec> {
-    // (group, count, fairlead x range, bollard x range, bollard distance behind the fender line)
-    let groups: [(&str, usize, [f64; 2], [f64; 2], f64); 6] = [
+    /// (group, count, fairlead x range, bollard x range, bollard distance behind the fender line).
+    type Group = (&'static str, usize, [f64; 2], [f64; 2], f64);
+    let groups: [Group; 6] = [
         ("head", 3, [135.0, 140.0], [185.0, 200.0], 40.0),
         ("breast-fwd", 3, [95.0, 110.0], [100.0, 115.0], 45.0),
         ("spring-fwd", 2, [40.0, 50.0], [-10.0, -20.0], 8.0),
@@ -638,11 +648,21 @@ pub fn default_fenders() -> Vec<FenderSpec> {
 }
 
 impl crate::solver::ExternalForce for MooringSystem {
-    fn start(&mut self, _: f64, _: f64, _: &Vector6<f64>, _: &Vector6<f64>, _: &Vector3<f64>) -> anyhow::Result<()> {
+    fn start(
+        &mut self,
+        _: f64,
+        _: f64,
+        _: &Vector6<f64>,
+        _: &Vector6<f64>,
+        _: &Vector3<f64>,
+    ) -> anyhow::Result<()> {
         Ok(())
     }
 
-    fn load(&mut self, req: &crate::solver::ForceRequest) -> anyhow::Result<crate::solver::ExternalLoad> {
+    fn load(
+        &mut self,
+        req: &crate::solver::ForceRequest,
+    ) -> anyhow::Result<crate::solver::ExternalLoad> {
         Ok(crate::solver::ExternalLoad {
             force: MooringSystem::load(self, req.position, req.velocity),
             added_mass: nalgebra::Matrix6::zeros(),
@@ -673,7 +693,10 @@ impl crate::solver::ExternalForce for Combined {
         Ok(())
     }
 
-    fn load(&mut self, req: &crate::solver::ForceRequest) -> anyhow::Result<crate::solver::ExternalLoad> {
+    fn load(
+        &mut self,
+        req: &crate::solver::ForceRequest,
+    ) -> anyhow::Result<crate::solver::ExternalLoad> {
         let mut total = crate::solver::ExternalLoad::zero();
         for f in &mut self.0 {
             let l = f.load(req)?;
@@ -771,7 +794,10 @@ mod tests {
         assert!((f.reaction_at(0.525 * 2.5) - 4.0e6).abs() < 1e-6);
         let mut pos = Vector6::zeros();
         pos[1] = -0.1;
-        assert_eq!(f.evaluate(&Kinematics::new(&pos, &Vector6::zeros())).0, Vector6::zeros());
+        assert_eq!(
+            f.evaluate(&Kinematics::new(&pos, &Vector6::zeros())).0,
+            Vector6::zeros()
+        );
         pos[1] = 0.25; // δ = 10 % of H → R = 0.5 R_r
         let mut vel = Vector6::zeros();
         vel[0] = 1.0; // sliding forward: friction backward, close to μR
@@ -785,10 +811,17 @@ mod tests {
     fn default_layout_is_sixteen_lines_in_equilibrium() {
         let lines = default_lines(28.0, 5.0);
         assert_eq!(lines.len(), 16);
-        let counts: Vec<usize> = ["head", "breast-fwd", "spring-fwd", "spring-aft", "breast-aft", "stern"]
-            .iter()
-            .map(|g| lines.iter().filter(|l| l.group == *g).count())
-            .collect();
+        let counts: Vec<usize> = [
+            "head",
+            "breast-fwd",
+            "spring-fwd",
+            "spring-aft",
+            "breast-aft",
+            "stern",
+        ]
+        .iter()
+        .map(|g| lines.iter().filter(|l| l.group == *g).count())
+        .collect();
         assert_eq!(counts, [3, 3, 2, 2, 3, 3]);
         let cog = Vector3::new(0.0, 0.0, 0.0);
         let sys = MooringSystem::new(&lines, &default_fenders(), &cog, &Vector6::zeros()).unwrap();
@@ -810,13 +843,23 @@ mod tests {
     fn combined_sums_loads() {
         use crate::solver::{ExternalForce, ForceRequest, Stage};
         let r = WeakRestraint::new(&RestraintSpec::default(), [1e8; 3], Vector6::zeros()).unwrap();
-        let a = MooringSystem { restraint: Some(r), ..Default::default() };
+        let a = MooringSystem {
+            restraint: Some(r),
+            ..Default::default()
+        };
         let mut c = Combined(vec![Box::new(a.clone()), Box::new(a.clone())]);
         let mut p = Vector6::zeros();
         p[0] = 0.5;
         let v = Vector6::zeros();
         c.start(0.0, 0.1, &p, &v, &Vector3::zeros()).unwrap();
-        let req = ForceRequest { time: 0.0, timestep: 0.1, stage: Stage::Predictor, step: 0, position: &p, velocity: &v };
+        let req = ForceRequest {
+            time: 0.0,
+            timestep: 0.1,
+            stage: Stage::Predictor,
+            step: 0,
+            position: &p,
+            velocity: &v,
+        };
         let l = c.load(&req).unwrap();
         assert_eq!(l.force, a.load(&p, &v) * 2.0);
         assert!(l.force[0] < 0.0);
@@ -827,8 +870,8 @@ mod tests {
     fn restraint_period_is_two_hundred_seconds() {
         let m = [2.0e8, 2.5e8, 1.5e12];
         let r = WeakRestraint::new(&RestraintSpec::default(), m, Vector6::zeros()).unwrap();
-        for i in 0..3 {
-            let t = 2.0 * std::f64::consts::PI * (m[i] / r.stiffness[i]).sqrt();
+        for (mi, ki) in m.iter().zip(r.stiffness) {
+            let t = 2.0 * std::f64::consts::PI * (mi / ki).sqrt();
             assert!((t - 200.0).abs() < 1e-9);
         }
         let mut p = Vector6::zeros();

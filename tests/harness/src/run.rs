@@ -104,7 +104,8 @@ fn plugin_config(case: &Case, mode: Mode) -> anyhow::Result<(PathBuf, [i32; 100]
             }
         },
     };
-    let path = path.context("plugin.active_config is null: the plugin modes need a configuration")?;
+    let path =
+        path.context("plugin.active_config is null: the plugin modes need a configuration")?;
     if !path.exists() {
         anyhow::bail!(
             "plugin configuration {} (mode {mode}) does not exist",
@@ -147,7 +148,12 @@ pub fn run_mode(
 
     let mut moor = MooringSystem::default();
     if mode == Mode::Conventional {
-        moor = MooringSystem::new(&case.moorings.lines(), &case.moorings.fenders(), &cog, &origin)?;
+        moor = MooringSystem::new(
+            &case.moorings.lines(),
+            &case.moorings.fenders(),
+            &cog,
+            &origin,
+        )?;
     }
     if mode == Mode::Free {
         moor.restraint = Some(WeakRestraint::new(
@@ -158,7 +164,11 @@ pub fn run_mode(
     }
     let mut rec = ModeRecord {
         mode: Some(mode),
-        lines: moor.lines.iter().map(|l| (l.spec.name.clone(), l.spec.mbl)).collect(),
+        lines: moor
+            .lines
+            .iter()
+            .map(|l| (l.spec.name.clone(), l.spec.mbl))
+            .collect(),
         fenders: moor
             .fenders
             .iter()
@@ -174,9 +184,11 @@ pub fn run_mode(
         let p = s.position - origin;
         let deg = 180.0 / std::f64::consts::PI;
         rec.time.push(s.time);
-        rec.motion.push([p[0], p[1], p[2], p[3] * deg, p[4] * deg, p[5] * deg]);
+        rec.motion
+            .push([p[0], p[1], p[2], p[3] * deg, p[4] * deg, p[5] * deg]);
         let v = s.velocity;
-        rec.velocity.push([v[0], v[1], v[2], v[3] * deg, v[4] * deg, v[5] * deg]);
+        rec.velocity
+            .push([v[0], v[1], v[2], v[3] * deg, v[4] * deg, v[5] * deg]);
         let k = Kinematics::new(&s.position, &s.velocity);
         let pm = k.point(&r_man).0 - manifold;
         rec.manifold.push([pm.x, pm.y, pm.z]);
@@ -184,7 +196,8 @@ pub fn run_mode(
         if has_moor {
             let st = diag.state(&s.position, &s.velocity);
             rec.tensions.push(st.tensions);
-            rec.reactions.push(st.fenders.iter().map(|f| f.reaction).collect());
+            rec.reactions
+                .push(st.fenders.iter().map(|f| f.reaction).collect());
         }
         if s.step % 200 == 199 {
             tick(200);
@@ -198,18 +211,28 @@ pub fn run_mode(
         for (d, s) in host.r_control.iter_mut().zip(&case.plugin.r_control) {
             *d = *s;
         }
-        host.env.push((crate::host::CONFIG_ENV.to_string(), config.display().to_string()));
+        host.env.push((
+            crate::host::CONFIG_ENV.to_string(),
+            config.display().to_string(),
+        ));
         let stats = sim
             .run(&mut host, &mut observer)
             .with_context(|| format!("{} / {mode} with {}", sea.name, lib.display()))?;
-        rec.seconds = (stats.hydro_seconds + stats.precompute_seconds, host.plugin_seconds());
+        rec.seconds = (
+            stats.hydro_seconds + stats.precompute_seconds,
+            host.plugin_seconds(),
+        );
         rec.plugin_calls = host.counts().total();
         // Collect the plugin's log while `host` still holds the session lock (no other run can
         // start a newer log in this process meanwhile).
         if let Some(out) = out {
             let (dir, prefix) = plugin_log::log_location(&config)?;
-            let moved = plugin_log::collect(&dir, &prefix, out, &format!("{}_{}", sea.file_stem(), mode))?;
-            if let Some(csv) = moved.iter().find(|p| p.extension().is_some_and(|e| e == "csv") && !p.to_string_lossy().ends_with(".diag.csv")) {
+            let moved =
+                plugin_log::collect(&dir, &prefix, out, &format!("{}_{}", sea.file_stem(), mode))?;
+            if let Some(csv) = moved.iter().find(|p| {
+                p.extension().is_some_and(|e| e == "csv")
+                    && !p.to_string_lossy().ends_with(".diag.csv")
+            }) {
                 rec.platforms = plugin_log::summarise(csv)?;
             }
             rec.plugin_files = moved
@@ -223,7 +246,10 @@ pub fn run_mode(
         let stats = sim
             .run(ext, &mut observer)
             .with_context(|| format!("{} / {mode}", sea.name))?;
-        rec.seconds = (stats.hydro_seconds + stats.precompute_seconds, stats.external_seconds);
+        rec.seconds = (
+            stats.hydro_seconds + stats.precompute_seconds,
+            stats.external_seconds,
+        );
     }
     Ok(rec)
 }
@@ -261,8 +287,10 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> anyhow::Result<CaseResult> {
     let bar = (opts.progress && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(steps_per * (seas.len() * case.modes.len()) as u64);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps {elapsed}/{eta} {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} steps {elapsed}/{eta} {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         b
     });
@@ -279,7 +307,16 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> anyhow::Result<CaseResult> {
                     b.inc(n);
                 }
             };
-            let r = run_mode(&model, &case, sea, mode, case.duration, plugin.as_deref(), out, &mut tick)?;
+            let r = run_mode(
+                &model,
+                &case,
+                sea,
+                mode,
+                case.duration,
+                plugin.as_deref(),
+                out,
+                &mut tick,
+            )?;
             if let Some(o) = out {
                 report::write_csv(&o.join(format!("{}_{mode}.csv", sea.file_stem())), &r)?;
             }

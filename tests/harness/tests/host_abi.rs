@@ -47,13 +47,17 @@ fn compile(tag: &str, defines: &[&str]) -> PathBuf {
     std::fs::write(&src, MOCK_C).unwrap();
     let lib = dir.join(format!("libmock_{tag}.so"));
     let mut cmd = Command::new("cc");
-    cmd.args(["-shared", "-fPIC", "-O1", "-Wall", "-Wextra", "-Werror", "-o"])
-        .arg(&lib)
-        .arg(&src);
+    cmd.args([
+        "-shared", "-fPIC", "-O1", "-Wall", "-Wextra", "-Werror", "-o",
+    ])
+    .arg(&lib)
+    .arg(&src);
     for d in defines {
         cmd.arg(format!("-D{d}"));
     }
-    let st = cmd.status().expect("cc must be installed (ci/test.sh installs gcc)");
+    let st = cmd
+        .status()
+        .expect("cc must be installed (ci/test.sh installs gcc)");
     assert!(st.success(), "compiling the mock plugin failed");
     lib
 }
@@ -74,7 +78,8 @@ fn passes_arguments_and_reads_column_major() {
     h.r_control[99] = 0.5;
     h.record_calls = true;
     let cog = Vector3::new(1.0, 0.0, -2.0);
-    h.start_raw(0.0, 0.1, &state(0.0), &state(0.0), &cog).unwrap();
+    h.start_raw(0.0, 0.1, &state(0.0), &state(0.0), &cog)
+        .unwrap();
     let n = 5u64;
     for i in 0..n {
         let t = i as f64 * 0.1;
@@ -83,7 +88,10 @@ fn passes_arguments_and_reads_column_major() {
         for k in 0..6 {
             let base = 1000.0 * (t as f32) + (k + 1) as f32 + 3.0 + 0.5;
             assert_eq!(a.force[k], f64::from(base + 100.0 + state(t)[k] as f32));
-            assert_eq!(b.force[k], f64::from(base + 200.0 + state(t + 0.1)[k] as f32));
+            assert_eq!(
+                b.force[k],
+                f64::from(base + 200.0 + state(t + 0.1)[k] as f32)
+            );
         }
         for i in 0..6 {
             for j in 0..6 {

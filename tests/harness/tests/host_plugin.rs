@@ -46,7 +46,8 @@ fn call_count_and_stages_with_the_real_plugin() {
     let mut sim = Simulation::new(&m.ship, &m.db, &wave, cfg).unwrap();
     let config = case.resolve(case.plugin.active_config.as_ref().unwrap());
     let mut host = PluginHost::open(plugin()).unwrap();
-    host.env.push(("FUZZYMOOR_CONFIG".into(), config.display().to_string()));
+    host.env
+        .push(("FUZZYMOOR_CONFIG".into(), config.display().to_string()));
     host.i_control[2] = 1; // I_CONTROL(3) = 1: diagnostic log of every call's raw arguments
     host.record_calls = true;
     let mut committed = Vec::new();
@@ -55,7 +56,10 @@ fn call_count_and_stages_with_the_real_plugin() {
         .unwrap();
     assert_eq!(stats.steps, n_steps);
     let c = host.counts();
-    assert_eq!((c.mode0, c.stage1, c.stage2, c.mode99), (1, n_steps, n_steps, 1));
+    assert_eq!(
+        (c.mode0, c.stage1, c.stage2, c.mode99),
+        (1, n_steps, n_steps, 1)
+    );
     assert_eq!(c.total(), 2 * n_steps + 2);
 
     // Host side: (MODE 0), then (1,1,t_n) (1,2,t_n) with t_n = n·dt, then (MODE 99).
@@ -65,7 +69,11 @@ fn call_count_and_stages_with_the_real_plugin() {
     for (n, pair) in calls[1..calls.len() - 1].chunks(2).enumerate() {
         let t = (n as f64 * case.dt) as f32;
         assert_eq!((pair[0].mode, pair[0].stage, pair[0].time), (1, 1, t));
-        assert_eq!((pair[1].mode, pair[1].stage, pair[1].time), (1, 2, t), "STAGE 2 keeps TIME = t");
+        assert_eq!(
+            (pair[1].mode, pair[1].stage, pair[1].time),
+            (1, 2, t),
+            "STAGE 2 keeps TIME = t"
+        );
         // STAGE 1 carries the committed state at t_n.
         let p = committed[n].1;
         assert_eq!(pair[0].position, std::array::from_fn(|i| p[i] as f32));
@@ -86,7 +94,11 @@ fn call_count_and_stages_with_the_real_plugin() {
         .find(|p| p.to_string_lossy().ends_with(".diag.csv"))
         .expect("the plugin wrote a diagnostic log");
     let text = std::fs::read_to_string(diag).unwrap();
-    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
     let logged: Vec<_> = calls
         .iter()
         .filter(|c| rows.iter().any(|r| r[0] == c.mode.to_string()))
@@ -101,7 +113,10 @@ fn call_count_and_stages_with_the_real_plugin() {
         assert_eq!(r[4], "1", "NSTRUC");
         assert_eq!(r[5], "0", "ERRORFLAG passed in as 0");
         for k in 0..6 {
-            assert_eq!(r[6 + k].parse::<f32>().unwrap().to_bits(), h.position[k].to_bits());
+            assert_eq!(
+                r[6 + k].parse::<f32>().unwrap().to_bits(),
+                h.position[k].to_bits()
+            );
         }
     }
 }
@@ -125,11 +140,24 @@ fn same_seed_is_bit_identical_and_another_seed_is_not() {
         };
         let (a, b, c) = (run(&sea), run(&sea), run(&other));
         let bits = |r: &aqwa_harness::report::ModeRecord| -> Vec<u64> {
-            r.motion.iter().flatten().chain(r.velocity.iter().flatten()).map(|v| v.to_bits()).collect()
+            r.motion
+                .iter()
+                .flatten()
+                .chain(r.velocity.iter().flatten())
+                .map(|v| v.to_bits())
+                .collect()
         };
         assert_eq!(a.time.len(), 200);
-        assert_eq!(bits(&a), bits(&b), "{mode}: same seed must give bit-identical motions");
-        assert_ne!(bits(&a), bits(&c), "{mode}: another seed must change the motions");
+        assert_eq!(
+            bits(&a),
+            bits(&b),
+            "{mode}: same seed must give bit-identical motions"
+        );
+        assert_ne!(
+            bits(&a),
+            bits(&c),
+            "{mode}: another seed must change the motions"
+        );
         let tensions = |r: &aqwa_harness::report::ModeRecord| -> Vec<u64> {
             r.tensions.iter().flatten().map(|v| v.to_bits()).collect()
         };
@@ -143,16 +171,49 @@ fn passive_and_active_differ_and_use_their_configs() {
     let case = active_case();
     let sea = case.sea_states[1].clone();
     let dir = out_dir("modes");
-    let p = run_mode(m, &case, &sea, Mode::Passive, 30.0, Some(plugin()), Some(&dir), &mut |_| {}).unwrap();
-    let a = run_mode(m, &case, &sea, Mode::Active, 30.0, Some(plugin()), Some(&dir), &mut |_| {}).unwrap();
+    let p = run_mode(
+        m,
+        &case,
+        &sea,
+        Mode::Passive,
+        30.0,
+        Some(plugin()),
+        Some(&dir),
+        &mut |_| {},
+    )
+    .unwrap();
+    let a = run_mode(
+        m,
+        &case,
+        &sea,
+        Mode::Active,
+        30.0,
+        Some(plugin()),
+        Some(&dir),
+        &mut |_| {},
+    )
+    .unwrap();
     assert_eq!((p.plugin_calls, a.plugin_calls), (602, 602));
     // Each mode's log came from its own configuration (log prefixes differ) and was moved out.
-    assert!(p.plugin_files.iter().any(|f| f == &format!("{}_passive_plugin.csv", sea.file_stem())));
-    assert!(a.plugin_files.iter().any(|f| f == &format!("{}_active_plugin.csv", sea.file_stem())));
+    assert!(
+        p.plugin_files
+            .iter()
+            .any(|f| f == &format!("{}_passive_plugin.csv", sea.file_stem()))
+    );
+    assert!(
+        a.plugin_files
+            .iter()
+            .any(|f| f == &format!("{}_active_plugin.csv", sea.file_stem()))
+    );
     assert_eq!(p.platforms.len(), 2);
-    assert!(p.platforms.iter().all(|u| u.rows == 300 && u.max_abs_stroke > 0.0));
+    assert!(
+        p.platforms
+            .iter()
+            .all(|u| u.rows == 300 && u.max_abs_stroke > 0.0)
+    );
     // The fuzzy controller changes the platform forces, so the motions differ.
-    let sway = |r: &aqwa_harness::report::ModeRecord| r.motion.iter().map(|x| x[1]).collect::<Vec<_>>();
+    let sway =
+        |r: &aqwa_harness::report::ModeRecord| r.motion.iter().map(|x| x[1]).collect::<Vec<_>>();
     assert_ne!(sway(&p), sway(&a));
     let _ = Vector6::<f64>::zeros();
 }

@@ -2,7 +2,10 @@
 //! same database: free-decay periods and damping, regular-wave steady state vs RAO, waves.
 
 use aqwa_harness::hydro::{HydroDb, RetardationKernel, ShipModel, ShipParams};
-use aqwa_harness::solver::{InfiniteAddedMass, NoExternalForce, SimConfig, Simulation, StepRecord};
+use aqwa_harness::solver::{
+    ExternalForce, ExternalLoad, ForceRequest, InfiniteAddedMass, NoExternalForce, SimConfig,
+    Simulation, Stage, StepRecord,
+};
 use aqwa_harness::waves::{SeaState, WaveInput, WaveLoads};
 use nalgebra::{Matrix6, Vector6};
 
@@ -288,5 +291,83 @@ fn irregular_sea_statistics_and_mean_drift() {
         loads.mean_drift[1] > 3.0e5 && loads.mean_drift[1] < 6.0e5,
         "{}",
         loads.mean_drift[1]
+    );
+}
+
+/// Records the call sequence and pushes with a constant heave force and extra added mass.
+struct Recorder {
+    calls: Vec<(f64, Stage, u64, Vector6<f64>)>,
+    started: bool,
+    finished: bool,
+    force: f64,
+}
+
+impl ExternalForce for Recorder {
+    fn start(
+        &mut self,
+        time: f64,
+        _: f64,
+        _: &Vector6<f64>,
+        _: &Vector6<f64>,
+        _: &nalgebra::Vector3<f64>,
+    ) -> anyhow::Result<()> {
+        assert_eq!(time, 0.0);
+        self.started = true;
+        Ok(())
+    }
+    fn load(&mut self, req: &ForceRequest) -> anyhow::Result<ExternalLoad> {
+        self.calls
+            .push((req.time, req.stage, req.step, *req.position));
+        let mut l = ExternalLoad::zero();
+        l.force[2] = self.force;
+        l.added_mass[(2, 2)] = 1.0e8;
+        Ok(l)
+    }
+    fn finish(&mut self) -> anyhow::Result<()> {
+        self.finished = true;
+        Ok(())
+    }
+}
+
+#[test]
+fn stage_bookkeeping_and_external_load() {
+    let db = HydroDb::lng_default().unwrap();
+    let ship = ShipModel::lng_default(&db).unwrap();
+    let cfg = SimConfig {
+        duration: 300.0,
+        kernel_length: 60.0,
+        cog_fra: nalgebra::Vector3::new(1.0, 2.0, 3.0),
+        ..SimConfig::default()
+    };
+    let mut sim = Simulation::new(&ship, &db, &WaveInput::Calm, cfg).unwrap();
+    let force = 1.0e6;
+    let mut rec = Recorder {
+        calls: Vec::new(),
+        started: false,
+        finished: false,
+        force,
+    };
+    let mut records = Vec::new();
+    sim.run(&mut rec, &mut |r| records.push(*r)).unwrap();
+    assert!(rec.started && rec.finished);
+    assert_eq!(rec.calls.len(), 2 * 3000);
+    for (n, pair) in rec.calls.chunks(2).enumerate() {
+        let t = n as f64 * 0.1;
+        assert_eq!((pair[0].1, pair[1].1), (Stage::Predictor, Stage::Corrector));
+        assert!(pair[0].0 == t && pair[1].0 == t, "STAGE 2 keeps TIME = t");
+        assert_eq!((pair[0].2, pair[1].2), (n as u64, n as u64));
+        assert_eq!(
+            records[n].position, pair[0].3,
+            "observer sees the stage-1 state"
+        );
+    }
+    // positions are reported in FRA around the equilibrium COG
+    assert_eq!(records[0].position[0], 1.0);
+    // static heave offset under a constant force = F / C33 (heave is heavily damped)
+    let z = records.last().unwrap().position[2] - 3.0;
+    let expect = force / ship.stiffness[(2, 2)];
+    assert!(
+        (z / expect - 1.0).abs() < 0.01,
+        "heave offset {z} vs {expect}"
     );
 }

@@ -76,12 +76,22 @@ fn read_baseline(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         )
     });
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let names: Vec<String> = lines.next().unwrap().split(',').map(str::to_string).collect();
+    let names: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
     let mut cols = vec![Vec::new(); names.len()];
     for (k, l) in lines.enumerate() {
         for (i, v) in l.split(',').enumerate() {
             cols[i].push(v.parse::<f64>().unwrap_or_else(|_| {
-                panic!("{}:{}: column {}: {v:?} is not a number", path.display(), k + 2, names[i])
+                panic!(
+                    "{}:{}: column {}: {v:?} is not a number",
+                    path.display(),
+                    k + 2,
+                    names[i]
+                )
             }));
         }
     }
@@ -107,12 +117,20 @@ fn write_baseline(path: &Path, mode: Mode, names: &[String], cols: &[Vec<f64>]) 
 /// OpenFAST pass/fail of one channel; `Err` carries the report line.
 fn compare(name: &str, x: &[f64], b: &[f64]) -> Result<(), String> {
     if x.len() != b.len() {
-        return Err(format!("{name}: {} samples vs {} in the baseline", x.len(), b.len()));
+        return Err(format!(
+            "{name}: {} samples vs {} in the baseline",
+            x.len(),
+            b.len()
+        ));
     }
     if x.iter().chain(b).any(|v| !v.is_finite()) {
         return Err(format!("{name}: NaN or Inf"));
     }
-    let (lo, hi) = b.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+    let (lo, hi) = b
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(*v), h.max(*v))
+        });
     let range = hi - lo;
     let atol = if range > 0.0 {
         10f64.powi(range.log10().floor() as i32 - A).max(1e-6)
@@ -120,12 +138,24 @@ fn compare(name: &str, x: &[f64], b: &[f64]) -> Result<(), String> {
         1e-6
     };
     let rtol = 10f64.powi(-R);
-    let fail = x.iter().zip(b).any(|(x, b)| (x - b).abs() > atol + rtol * b.abs());
+    let fail = x
+        .iter()
+        .zip(b)
+        .any(|(x, b)| (x - b).abs() > atol + rtol * b.abs());
     if !fail {
         return Ok(());
     }
-    let max_err = x.iter().zip(b).map(|(x, b)| (x - b).abs()).fold(0.0, f64::max);
-    let l2 = x.iter().zip(b).map(|(x, b)| (x - b) * (x - b)).sum::<f64>().sqrt()
+    let max_err = x
+        .iter()
+        .zip(b)
+        .map(|(x, b)| (x - b).abs())
+        .fold(0.0, f64::max);
+    let l2 = x
+        .iter()
+        .zip(b)
+        .map(|(x, b)| (x - b) * (x - b))
+        .sum::<f64>()
+        .sqrt()
         / b.iter().map(|b| b * b).sum::<f64>().sqrt().max(1e-300);
     Err(format!(
         "{name}: max |error| {max_err:.3e} = {:.3e} of range {range:.3e}; relative L2 {l2:.3e} (atol {atol:.1e}, rtol {rtol:.0e})",
@@ -152,7 +182,11 @@ fn check(mode: Mode) {
             let _ = writeln!(report, "  {e}");
         }
     }
-    assert!(report.is_empty(), "{mode} differs from {}:\n{report}", path.display());
+    assert!(
+        report.is_empty(),
+        "{mode} differs from {}:\n{report}",
+        path.display()
+    );
 }
 
 #[test]

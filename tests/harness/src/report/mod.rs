@@ -106,7 +106,12 @@ pub struct Criterion {
 
 /// PIANC WG24 (1995) criteria, hydro-model.md §4.1: values are peak-to-peak except sway, which is
 /// zero-to-peak; the measured value is the maximum over the record.
-pub fn pianc(record: &ModeRecord, from: usize, dt: f64, limits: &Limits) -> BTreeMap<&'static str, Criterion> {
+pub fn pianc(
+    record: &ModeRecord,
+    from: usize,
+    dt: f64,
+    limits: &Limits,
+) -> BTreeMap<&'static str, Criterion> {
     let mut out = BTreeMap::new();
     for (d, lim) in limits.as_array().into_iter().enumerate() {
         let Some(limit) = lim else { continue };
@@ -117,9 +122,17 @@ pub fn pianc(record: &ModeRecord, from: usize, dt: f64, limits: &Limits) -> BTre
         let s = stats(&x, &[]);
         let mean = x.iter().sum::<f64>() / x.len() as f64;
         let (measure, value, over) = if DOF[d] == "sway" {
-            ("zero-to-peak", s.max.abs().max(s.min.abs()), x.iter().filter(|a| a.abs() > limit).count())
+            (
+                "zero-to-peak",
+                s.max.abs().max(s.min.abs()),
+                x.iter().filter(|a| a.abs() > limit).count(),
+            )
         } else {
-            ("peak-to-peak", s.max - s.min, x.iter().filter(|a| (*a - mean).abs() > 0.5 * limit).count())
+            (
+                "peak-to-peak",
+                s.max - s.min,
+                x.iter().filter(|a| (*a - mean).abs() > 0.5 * limit).count(),
+            )
         };
         out.insert(
             DOF[d],
@@ -152,14 +165,20 @@ fn mooring_summary(r: &ModeRecord, from: usize) -> MooringSummary {
     let mut lines = BTreeMap::new();
     let mut max_line = 0.0f64;
     for (i, (name, mbl)) in r.lines.iter().enumerate() {
-        let t = r.tensions[from..].iter().map(|row| row[i]).fold(0.0, f64::max);
+        let t = r.tensions[from..]
+            .iter()
+            .map(|row| row[i])
+            .fold(0.0, f64::max);
         max_line = max_line.max(100.0 * t / mbl);
         lines.insert(name.clone(), (t, 100.0 * t / mbl));
     }
     let mut fenders = BTreeMap::new();
     let mut max_f = 0.0f64;
     for (i, (name, rated)) in r.fenders.iter().enumerate() {
-        let t = r.reactions[from..].iter().map(|row| row[i]).fold(0.0, f64::max);
+        let t = r.reactions[from..]
+            .iter()
+            .map(|row| row[i])
+            .fold(0.0, f64::max);
         max_f = max_f.max(100.0 * t / rated);
         fenders.insert(name.clone(), (t, 100.0 * t / rated));
     }
@@ -216,7 +235,13 @@ pub struct RunSummary {
 }
 
 /// Builds the summary of one sea state from its mode records.
-pub fn summarise(sea: &SeaState, records: &[ModeRecord], transient: f64, dt: f64, limits: &Limits) -> SeaStateSummary {
+pub fn summarise(
+    sea: &SeaState,
+    records: &[ModeRecord],
+    transient: f64,
+    dt: f64,
+    limits: &Limits,
+) -> SeaStateSummary {
     let mut s = SeaStateSummary {
         name: sea.name.clone(),
         h4: sea.h4,
@@ -233,7 +258,9 @@ pub fn summarise(sea: &SeaState, records: &[ModeRecord], transient: f64, dt: f64
     };
     for r in records {
         let name = r.mode.map(|m| m.name()).unwrap_or("?").to_string();
-        let from = r.time.partition_point(|&t| t < r.time.first().copied().unwrap_or(0.0) + transient);
+        let from = r
+            .time
+            .partition_point(|&t| t < r.time.first().copied().unwrap_or(0.0) + transient);
         let from = if from >= r.time.len() { 0 } else { from };
         let mut dofs = BTreeMap::new();
         for (d, dof) in DOF.iter().enumerate() {
@@ -281,12 +308,14 @@ pub fn write_summary(path: &Path, case_name: &str, seas: &[SeaStateSummary]) -> 
         case: case_name,
         sea_states: seas,
     })?;
-    std::fs::write(path, text + "\n").map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
+    std::fs::write(path, text + "\n")
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
 }
 
 /// Writes the time series of one mode as CSV (header with units; full precision).
 pub fn write_csv(path: &Path, r: &ModeRecord) -> anyhow::Result<()> {
-    let f = std::fs::File::create(path).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+    let f = std::fs::File::create(path)
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
     let mut w = std::io::BufWriter::new(f);
     let mut head = String::from("time_s");
     for (d, u) in DOF.iter().zip(DOF_UNIT) {
@@ -308,7 +337,11 @@ pub fn write_csv(path: &Path, r: &ModeRecord) -> anyhow::Result<()> {
     writeln!(w, "{head}")?;
     for i in 0..r.time.len() {
         let mut line = format!("{}", r.time[i]);
-        for v in r.motion[i].iter().chain(&r.velocity[i]).chain(&r.manifold[i]) {
+        for v in r.motion[i]
+            .iter()
+            .chain(&r.velocity[i])
+            .chain(&r.manifold[i])
+        {
             write!(line, ",{v:e}")?;
         }
         if let Some(v) = r.wave.get(i) {
@@ -356,7 +389,11 @@ pub fn table(seas: &[SeaStateSummary]) -> String {
             let _ = write!(s, "  {:<22}", "active vs conv. (%)");
             for d in DOF {
                 let (av, cv) = (a[d].significant, c[d].significant);
-                let red = if cv > 0.0 { format!("{:.1}", 100.0 * (cv - av) / cv) } else { "-".into() };
+                let red = if cv > 0.0 {
+                    format!("{:.1}", 100.0 * (cv - av) / cv)
+                } else {
+                    "-".into()
+                };
                 let _ = write!(s, "{red:>13}");
             }
             let _ = writeln!(s);
@@ -369,8 +406,15 @@ pub fn table(seas: &[SeaStateSummary]) -> String {
                 let _ = writeln!(
                     s,
                     "  PIANC {mode:<16} worst: {dof} {:.1} % of {} {} ({}), exceeded {:.1} s",
-                    c.percent_of_limit, c.limit, if *dof == "sway" || *dof == "surge" || *dof == "heave" { "m" } else { "deg" },
-                    c.measure, c.exceedance_time
+                    c.percent_of_limit,
+                    c.limit,
+                    if *dof == "sway" || *dof == "surge" || *dof == "heave" {
+                        "m"
+                    } else {
+                        "deg"
+                    },
+                    c.measure,
+                    c.exceedance_time
                 );
             }
         }
@@ -403,7 +447,12 @@ pub fn table(seas: &[SeaStateSummary]) -> String {
 /// Map entries in report mode order (free, conventional, passive, active), then any others.
 fn ordered<V>(m: &BTreeMap<String, V>) -> Vec<(&str, &V)> {
     let mut v: Vec<(&str, &V)> = m.iter().map(|(k, v)| (k.as_str(), v)).collect();
-    v.sort_by_key(|(k, _)| Mode::ALL.iter().position(|m| m.name() == *k).unwrap_or(usize::MAX));
+    v.sort_by_key(|(k, _)| {
+        Mode::ALL
+            .iter()
+            .position(|m| m.name() == *k)
+            .unwrap_or(usize::MAX)
+    });
     v
 }
 
@@ -414,7 +463,9 @@ mod tests {
     #[test]
     fn stats_of_a_sine() {
         let n = 10_000;
-        let x: Vec<f64> = (0..n).map(|i| 1.0 + 0.5 * (2.0 * std::f64::consts::PI * i as f64 / 100.0).sin()).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|i| 1.0 + 0.5 * (2.0 * std::f64::consts::PI * i as f64 / 100.0).sin())
+            .collect();
         let s = stats(&x, &[-3.0, 2.0]);
         assert!((s.max - 1.5).abs() < 1e-9 && (s.min - 0.5).abs() < 1e-9);
         // σ of a sine = a/√2 → 2σ = 0.7071.

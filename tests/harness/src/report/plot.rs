@@ -9,6 +9,9 @@ use plotters::prelude::*;
 
 use super::{DOF, DOF_UNIT, ModeRecord};
 
+/// Largest number of points drawn per series.
+const MAX_POINTS: usize = 3000;
+
 const COLOURS: [RGBColor; 4] = [
     RGBColor(120, 120, 120),
     RGBColor(31, 119, 180),
@@ -22,9 +25,7 @@ pub fn motions_svg(path: &Path, title: &str, records: &[ModeRecord]) -> anyhow::
     let (w, h) = (360 * cols as u32 + 40, 6 * 170 + 60);
     let root = SVGBackend::new(path, (w, h)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
-    let root = root
-        .titled(title, ("sans-serif", 20))
-        .map_err(plot_err)?;
+    let root = root.titled(title, ("sans-serif", 20)).map_err(plot_err)?;
     let cells = root.split_evenly((6, cols));
     for d in 0..6 {
         // Common y range for the row.
@@ -46,7 +47,10 @@ pub fn motions_svg(path: &Path, title: &str, records: &[ModeRecord]) -> anyhow::
             let t1 = r.time.last().copied().unwrap_or(1.0).max(t0 + 1e-6);
             let mode = r.mode.map(|m| m.name()).unwrap_or("?");
             let mut chart = ChartBuilder::on(area)
-                .caption(format!("{mode}: {} ({})", DOF[d], DOF_UNIT[d]), ("sans-serif", 13))
+                .caption(
+                    format!("{mode}: {} ({})", DOF[d], DOF_UNIT[d]),
+                    ("sans-serif", 13),
+                )
                 .margin(6)
                 .x_label_area_size(22)
                 .y_label_area_size(52)
@@ -59,10 +63,16 @@ pub fn motions_svg(path: &Path, title: &str, records: &[ModeRecord]) -> anyhow::
                 .label_style(("sans-serif", 10))
                 .draw()
                 .map_err(plot_err)?;
+            // At most ~MAX_POINTS points per series keep the SVG small (every k-th sample).
+            let stride = r.time.len().div_ceil(MAX_POINTS).max(1);
             let colour = COLOURS[r.mode.map(|m| m as usize).unwrap_or(0) % COLOURS.len()];
             chart
                 .draw_series(LineSeries::new(
-                    r.time.iter().zip(&r.motion).map(|(t, m)| (*t, m[d])),
+                    r.time
+                        .iter()
+                        .zip(&r.motion)
+                        .step_by(stride)
+                        .map(|(t, m)| (*t, m[d])),
                     colour.stroke_width(1),
                 ))
                 .map_err(plot_err)?;

@@ -39,13 +39,17 @@ pub struct PlatformSummary {
 
 /// Where a configuration's logs go: (folder, prefix), read from its `log.dir` / `log.prefix`.
 pub fn log_location(config: &Path) -> anyhow::Result<(PathBuf, String)> {
-    let text = std::fs::read_to_string(config)
-        .map_err(|e| anyhow::anyhow!("cannot read plugin configuration {}: {e}", config.display()))?;
+    let text = std::fs::read_to_string(config).map_err(|e| {
+        anyhow::anyhow!("cannot read plugin configuration {}: {e}", config.display())
+    })?;
     let v: serde_json::Value = serde_json::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{}:{}:{}: {e}", config.display(), e.line(), e.column()))?;
     let base = config.parent().unwrap_or(Path::new("."));
     let dir = v["log"]["dir"].as_str().unwrap_or(".");
-    let prefix = v["log"]["prefix"].as_str().unwrap_or("fuzzymoor").to_string();
+    let prefix = v["log"]["prefix"]
+        .as_str()
+        .unwrap_or("fuzzymoor")
+        .to_string();
     Ok((base.join(dir), prefix))
 }
 
@@ -84,8 +88,9 @@ pub fn collect(dir: &Path, prefix: &str, out: &Path, stem: &str) -> anyhow::Resu
         }
         let to = out.join(format!("{stem}_plugin.{ext}"));
         if std::fs::rename(&from, &to).is_err() {
-            std::fs::copy(&from, &to)
-                .map_err(|e| anyhow::anyhow!("cannot copy {} to {}: {e}", from.display(), to.display()))?;
+            std::fs::copy(&from, &to).map_err(|e| {
+                anyhow::anyhow!("cannot copy {} to {}: {e}", from.display(), to.display())
+            })?;
             let _ = std::fs::remove_file(&from);
         }
         moved.push(to);
@@ -95,7 +100,8 @@ pub fn collect(dir: &Path, prefix: &str, out: &Path, stem: &str) -> anyhow::Resu
 
 /// Summarises the plugin's step CSV per platform unit.
 pub fn summarise(csv: &Path) -> anyhow::Result<Vec<PlatformSummary>> {
-    let text = std::fs::read_to_string(csv).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", csv.display()))?;
+    let text = std::fs::read_to_string(csv)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", csv.display()))?;
     let mut lines = text.lines();
     let Some(head) = lines.next() else {
         return Ok(Vec::new());
@@ -105,7 +111,11 @@ pub fn summarise(csv: &Path) -> anyhow::Result<Vec<PlatformSummary>> {
         .take_while(|u| cols.iter().any(|c| c.starts_with(&format!("u{u}_"))))
         .count();
     let idx = |pred: &dyn Fn(&str) -> bool| -> Vec<usize> {
-        cols.iter().enumerate().filter(|(_, c)| pred(c)).map(|(i, _)| i).collect()
+        cols.iter()
+            .enumerate()
+            .filter(|(_, c)| pred(c))
+            .map(|(i, _)| i)
+            .collect()
     };
     struct U {
         stroke: Vec<usize>,
@@ -152,7 +162,12 @@ pub fn summarise(csv: &Path) -> anyhow::Result<Vec<PlatformSummary>> {
         let num = |i: usize| -> anyhow::Result<f64> {
             let s = vals.get(i).copied().unwrap_or("");
             s.trim().parse::<f64>().map_err(|_| {
-                anyhow::anyhow!("{}:{}: column {:?}: {s:?} is not a number", csv.display(), lineno + 2, cols[i])
+                anyhow::anyhow!(
+                    "{}:{}: column {:?}: {s:?} is not a number",
+                    csv.display(),
+                    lineno + 2,
+                    cols[i]
+                )
             })
         };
         for (u, o) in spec.iter().zip(out.iter_mut()) {
@@ -163,9 +178,13 @@ pub fn summarise(csv: &Path) -> anyhow::Result<Vec<PlatformSummary>> {
             for &i in &u.force {
                 o.max_abs_leg_force = o.max_abs_leg_force.max(num(i)?.abs());
             }
-            for (k, dst) in [&mut o.max_util_stroke, &mut o.max_util_leg_force, &mut o.max_util_holding]
-                .into_iter()
-                .enumerate()
+            for (k, dst) in [
+                &mut o.max_util_stroke,
+                &mut o.max_util_leg_force,
+                &mut o.max_util_holding,
+            ]
+            .into_iter()
+            .enumerate()
             {
                 for &i in &u.util[k] {
                     *dst = dst.max(num(i)?);
@@ -209,9 +228,15 @@ u2_attached,u2_alarm_stroke,u2_util_stroke,u2_stroke1_m,u2_leg_force1_N\n\
         let s = summarise(&p).unwrap();
         assert_eq!(s.len(), 2);
         assert_eq!((s[0].max_abs_stroke, s[0].max_abs_leg_force), (0.2, 300.0));
-        assert_eq!((s[0].alarm_steps, s[0].max_alarm, s[0].detached_steps), (1, 2, 1));
+        assert_eq!(
+            (s[0].alarm_steps, s[0].max_alarm, s[0].detached_steps),
+            (1, 2, 1)
+        );
         assert_eq!(s[0].max_util_stroke, 0.8);
-        assert_eq!((s[1].max_abs_stroke, s[1].alarm_steps, s[1].rows), (0.3, 0, 2));
+        assert_eq!(
+            (s[1].max_abs_stroke, s[1].alarm_steps, s[1].rows),
+            (0.3, 0, 2)
+        );
         std::fs::write(&p, "step,u1_stroke1_m\n0,abc\n").unwrap();
         let e = summarise(&p).unwrap_err().to_string();
         assert!(e.contains(":2:") && e.contains("u1_stroke1_m"), "{e}");

@@ -6,10 +6,14 @@
 //!   criterion's time is directly the time per evaluation.
 //! * `fis_eval/bench5x5/in2000` — all 2000 rows per iteration (throughput in elements/s).
 //! * `fis_eval/bench5x5/reference_path` — the same with the straightforward reference path.
+//! * `fis_eval_cpu/bench5x5/one_eval` — `one_eval` measured in *thread CPU time*
+//!   (`CLOCK_THREAD_CPUTIME_ID`) instead of wall time, so that other processes competing for the
+//!   2 cores do not inflate the figure (time spent descheduled is not counted).
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use user_force64::fis::{EvalOptions, Evaluator, Fis};
 
@@ -25,7 +29,9 @@ fn rows(path: &Path) -> Vec<[f64; 2]> {
     text.lines()
         .filter(|l| !l.trim().is_empty())
         .map(|l| {
-            let mut it = l.split(',').map(|t| t.trim().parse::<f64>().expect("number"));
+            let mut it = l
+                .split(',')
+                .map(|t| t.trim().parse::<f64>().expect("number"));
             [it.next().expect("x"), it.next().expect("y")]
         })
         .collect()
@@ -83,5 +89,69 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// Thread CPU time in nanoseconds.
+fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; CLOCK_THREAD_CPUTIME_ID is supported on Linux.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Criterion measurement: CPU time of the benchmarking thread (ns), formatted like wall time.
+struct ThreadCpuTime {
+    wall: WallTime,
+}
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns().saturating_sub(start)
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        self.wall.formatter()
+    }
+}
+
+fn bench_cpu(c: &mut Criterion<ThreadCpuTime>) {
+    let dir = shared().join("bench");
+    let fis = Fis::read(dir.join("bench5x5.fis")).unwrap_or_else(|e| panic!("{e}"));
+    let inputs = rows(&dir.join("in2000.csv"));
+    let mut ev = Evaluator::new(&fis);
+    let mut out = [0.0];
+    let mut i = 0usize;
+    let mut g = c.benchmark_group("fis_eval_cpu/bench5x5");
+    g.bench_function("one_eval", |b| {
+        b.iter(|| {
+            let x = &inputs[i];
+            i = if i + 1 == inputs.len() { 0 } else { i + 1 };
+            ev.eval(black_box(x), &mut out).expect("eval");
+            black_box(out[0])
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(benches, bench);
-criterion_main!(benches);
+criterion_group! {
+    name = cpu;
+    config = Criterion::default().with_measurement(ThreadCpuTime { wall: WallTime });
+    targets = bench_cpu
+}
+criterion_main!(benches, cpu);

@@ -86,7 +86,7 @@ fn setup() -> (Args, std::path::PathBuf) {
     unsafe { std::env::set_var("FUZZYMOOR_CONFIG", &cfg) };
     // COG (0, 0, KG − T) = (0, 0, 5.96) m (hydro-model.md §2.1).
     let cog = [0.0, 0.0, 5.96];
-    let mut a = Args {
+    let a = Args {
         mode: 0,
         ic: [0; 100],
         rc: [0.0; 100],
@@ -104,41 +104,98 @@ fn setup() -> (Args, std::path::PathBuf) {
     (a, dir)
 }
 
+/// Runs `iters` MODE 1 calls in a fresh run (MODE 0 untimed) with the given I_CONTROL.
+fn timed(a: &mut Args, dir: &std::path::Path, ic: [i32; 100], iters: u64) -> std::time::Duration {
+    timed_with(a, dir, ic, iters, Clock::Wall)
+}
+
+/// Which clock times a sample.
+#[derive(Clone, Copy)]
+enum Clock {
+    /// Wall time (criterion's default).
+    Wall,
+    /// CPU time of this thread (CLOCK_THREAD_CPUTIME_ID): excludes the time the thread is
+    /// preempted, so it is robust on a machine shared with other jobs.
+    ThreadCpu,
+}
+
+fn thread_cpu() -> std::time::Duration {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: valid out-pointer; CLOCK_THREAD_CPUTIME_ID exists on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    std::time::Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+}
+
+fn timed_with(
+    a: &mut Args,
+    dir: &std::path::Path,
+    ic: [i32; 100],
+    iters: u64,
+    clock: Clock,
+) -> std::time::Duration {
+    // A fresh run per sample keeps only one sample's per-step CSV on disk.
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.extension().is_some_and(|x| x == "csv" || x == "log") {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+    a.ic = ic;
+    a.mode = 0;
+    a.time = 0.0;
+    assert_eq!(a.call(), 0);
+    a.mode = 1;
+    let start = std::time::Instant::now();
+    let cpu0 = thread_cpu();
+    for k in 0..iters {
+        // Sway/surge motion sweeping SD and rate; TIME advances every second call.
+        let t = (k / 2) as f32 * 0.1;
+        let w = 2.0 * std::f32::consts::PI / 12.0;
+        a.time = t;
+        a.stage = 1 + (k % 2) as i32;
+        a.pos[0] = 0.3 * (w * t).sin();
+        a.pos[1] = -0.4 * (w * t).sin();
+        a.vel[0] = 0.3 * w * (w * t).cos();
+        a.vel[1] = -0.4 * w * (w * t).cos();
+        black_box(a.call());
+    }
+    let el = match clock {
+        Clock::Wall => start.elapsed(),
+        Clock::ThreadCpu => thread_cpu() - cpu0,
+    };
+    assert_eq!(a.err, 0);
+    a.mode = 99;
+    assert_eq!(a.call(), 0);
+    el
+}
+
 fn bench(c: &mut Criterion) {
     let (mut a, dir) = setup();
+    // The configuration: shipped 5x5 FIS, default logging.
     c.bench_function("user_force_mode1_2_platforms_5x5_default_log", |b| {
-        b.iter_custom(|iters| {
-            // A fresh run per sample (MODE 0, untimed) keeps the per-step CSV of one sample on
-            // disk only; the old run's logs are removed after MODE 99.
-            for e in std::fs::read_dir(&dir).unwrap().flatten() {
-                let p = e.path();
-                if p.extension().is_some_and(|x| x == "csv" || x == "log") {
-                    let _ = std::fs::remove_file(p);
-                }
-            }
-            a.mode = 0;
-            a.time = 0.0;
-            assert_eq!(a.call(), 0);
-            a.mode = 1;
-            let start = std::time::Instant::now();
-            for k in 0..iters {
-                // Sway/surge motion sweeping SD and rate; TIME advances every second call.
-                let t = (k / 2) as f32 * 0.1;
-                let w = 2.0 * std::f32::consts::PI / 12.0;
-                a.time = t;
-                a.stage = 1 + (k % 2) as i32;
-                a.pos[0] = 0.3 * (w * t).sin();
-                a.pos[1] = -0.4 * (w * t).sin();
-                a.vel[0] = 0.3 * w * (w * t).cos();
-                a.vel[1] = -0.4 * w * (w * t).cos();
-                black_box(a.call());
-            }
-            let el = start.elapsed();
-            assert_eq!(a.err, 0);
-            a.mode = 99;
-            assert_eq!(a.call(), 0);
-            el
-        });
+        b.iter_custom(|iters| timed(&mut a, &dir, [0; 100], iters));
+    });
+    // The same, timed by the thread's CPU clock (robust against other jobs on the machine).
+    c.bench_function(
+        "user_force_mode1_2_platforms_5x5_default_log_thread_cpu",
+        |b| {
+            b.iter_custom(|iters| timed_with(&mut a, &dir, [0; 100], iters, Clock::ThreadCpu));
+        },
+    );
+    // Breakdown: without the per-step CSV (I_CONTROL(4) = 2) ...
+    let mut no_csv = [0; 100];
+    no_csv[3] = 2;
+    c.bench_function("breakdown_5x5_no_csv", |b| {
+        b.iter_custom(|iters| timed(&mut a, &dir, no_csv, iters));
+    });
+    // ... and with constant levels instead of the FIS (I_CONTROL(1) = 2), no CSV.
+    let mut constant = no_csv;
+    constant[0] = 2;
+    c.bench_function("breakdown_constant_no_csv", |b| {
+        b.iter_custom(|iters| timed(&mut a, &dir, constant, iters));
     });
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -99,14 +99,30 @@ debian_cargo() {
 OBJDUMP=x86_64-w64-mingw32-objdump
 
 # ------------------------------------------------------------------------- 2. Windows DLL
-# -Zbuild-std=std builds std, core, alloc, compiler_builtins and panic_unwind from rust-web-src;
-# the crate's profiles say panic = "unwind", so panic_unwind is the panic runtime.
+# -Zbuild-std builds std, core, alloc, compiler_builtins and panic_unwind from rust-web-src; the
+# crate's profiles say panic = "unwind", so panic_unwind is the panic runtime. "test" (libtest) is
+# listed for the DLL build too: cargo makes every build-std root a dependency of every crate, so
+# with the same roots the unit-test build below reuses all dependencies built here instead of
+# building them a second time. The DLL does not reference libtest, so nothing of it is linked.
+BUILD_STD=std,test
 build_dll() {
-  debian_cargo build --locked --release --lib --target $TARGET -Zbuild-std=std && test -f "$DLL" &&
-    ls -l "$DLL"
+  debian_cargo build --locked --release --lib --target $TARGET -Zbuild-std=$BUILD_STD &&
+    test -f "$DLL" && ls -l "$DLL"
 }
+# The Linux reference build (rustup's cargo, its own target dir) runs in the background meanwhile:
+# it fills the cores while the DLL build is serial (single-crate compiles, linking).
+mkdir -p "$TGT"
+so_log=$TGT/windows-sh-linux-build.log
+so_pid=
+if [ $build_only = 0 ]; then
+  ( cargo build --locked --release --lib >"$so_log" 2>&1 ) &
+  so_pid=$!
+fi
 check build-dll build_dll
-[ "$failed" -eq 0 ] || finish   # never go on with a stale DLL from an earlier run
+if [ "$failed" -ne 0 ]; then   # never go on with a stale DLL from an earlier run
+  [ -n "$so_pid" ] && wait "$so_pid"
+  finish
+fi
 
 exports_only_user_force() {
   local names
@@ -151,8 +167,10 @@ check header-mingw header_compiles_mingw
 # --------------------------------------------------------------- 3. Linux reference + hosts
 mkdir -p "$RUN"
 build_linux_so() {
-  cargo build --locked --release --lib && test -f "$SO" &&
-    grep -qw USER_FORCE <<<"$(nm -D --defined-only "$SO")"
+  local rc=0
+  wait "$so_pid" || rc=$?
+  tail -n 3 "$so_log"
+  [ $rc = 0 ] && test -f "$SO" && grep -qw USER_FORCE <<<"$(nm -D --defined-only "$SO")"
 }
 so_built=0
 check build-linux-so build_linux_so && so_built=1
@@ -278,11 +296,12 @@ wine_panic() {
 }
 check wine-panic wine_panic
 
-# The library's own unit tests for Windows, under Wine; release profile, so the std built above is
-# reused and only the test harness and dev-dependencies are added.
+# The library's own unit tests for Windows, under Wine; release profile and the same build-std
+# roots, so the std and the dependencies built above are reused and only the dev-dependencies,
+# the crates whose features they change, and the test harness are added.
 wine_unit_tests() {
   CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUNNER=wine FUZZYMOOR_SHARED="$(winpath "$ROOT/../shared")" \
-    debian_cargo test --locked --release --lib --target $TARGET -Zbuild-std=std </dev/null
+    debian_cargo test --locked --release --lib --target $TARGET -Zbuild-std=$BUILD_STD </dev/null
 }
 check wine-unit-tests wine_unit_tests
 

@@ -107,8 +107,14 @@ fn eval_does_not_allocate() {
         rows.push(vec![1e9; base.num_inputs()]);
         for m in methods {
             let t = text
-                .replace(&format!("DefuzzMethod='{orig}'"), &format!("DefuzzMethod='{m}'"))
-                .replace(&format!("DefuzzMethod = '{orig}'"), &format!("DefuzzMethod='{m}'"));
+                .replace(
+                    &format!("DefuzzMethod='{orig}'"),
+                    &format!("DefuzzMethod='{m}'"),
+                )
+                .replace(
+                    &format!("DefuzzMethod = '{orig}'"),
+                    &format!("DefuzzMethod='{m}'"),
+                );
             let fis = Fis::parse_with(&t, &name, &custom).unwrap();
             assert_eq!(fis.defuzz_method().to_string(), *m, "{name}");
             for (points, reference_path) in [(101, false), (101, true), (257, false)] {
@@ -131,7 +137,10 @@ fn eval_does_not_allocate() {
                     }
                 });
                 std::hint::black_box(sink);
-                assert_eq!(n, 0, "{name} ({m}, {points} points): {n} heap allocations in eval");
+                assert_eq!(
+                    n, 0,
+                    "{name} ({m}, {points} points): {n} heap allocations in eval"
+                );
                 runs += 1;
                 evals += rows.len() as u64;
             }

@@ -36,9 +36,24 @@ fn corpus_matches_reference() {
         let mut ev = Evaluator::new(&fis);
         let mut out = vec![0.0; fis.num_outputs()];
         let mut worst: f64 = 0.0;
+        let synthetic = path.parent().is_some_and(|d| d.ends_with("synthetic"));
+        let mut no_fire_rows = 0;
         for (r, (x, want)) in rows.iter().enumerate() {
-            ev.eval(x, &mut out)
+            let diag = ev
+                .eval(x, &mut out)
                 .unwrap_or_else(|e| panic!("{name} row {r}: {e}"));
+            // Out-of-range inputs are used unclipped and counted. Corpus README: the last 4
+            // rows of the synthetic files are deliberately outside the input ranges.
+            let expected = x
+                .iter()
+                .zip(fis.inputs())
+                .filter(|(v, var)| **v < var.range[0] || **v > var.range[1])
+                .count() as u32;
+            assert_eq!(diag.inputs_out_of_range, expected, "{name} row {r}: {x:?}");
+            if synthetic {
+                assert_eq!(expected > 0, r >= rows.len() - 4, "{name} row {r}: {x:?}");
+            }
+            no_fire_rows += usize::from(diag.no_rule_fired);
             for (j, (&got, &w)) in out.iter().zip(want).enumerate() {
                 let [lo, hi] = fis.outputs()[j].range;
                 let scale = if hi > lo { hi - lo } else { 1.0 };
@@ -50,11 +65,19 @@ fn corpus_matches_reference() {
                 worst = worst.max(err);
             }
         }
-        report.push(format!("{name}: max |err|/range = {worst:.1e}"));
+        if name.contains("no_fire") {
+            assert!(no_fire_rows > 0, "{name}: no row reported 'no rule fired'");
+        }
+        report.push(format!(
+            "{name}: max |err|/range = {worst:.1e}, no-fire rows {no_fire_rows}"
+        ));
         checked += 1;
     }
     println!("{}", report.join("\n"));
-    assert_eq!(checked, 42, "expected 42 checked models (44 minus 2 Octave-only)");
+    assert_eq!(
+        checked, 42,
+        "expected 42 checked models (44 minus 2 Octave-only)"
+    );
 }
 
 #[test]
@@ -68,9 +91,19 @@ fn octave_only_files_fail_clearly() {
             matches!(err.kind(), FisErrorKind::UnregisteredCustom { .. }),
             "{name}: {msg}"
         );
-        assert_eq!(err.line(), Some(if name == "oct_investment_portfolio" { 32 } else { 38 }));
+        assert_eq!(
+            err.line(),
+            Some(if name == "oct_investment_portfolio" {
+                32
+            } else {
+                38
+            })
+        );
         assert!(msg.contains("'einstein_product'"), "{msg}");
-        assert!(msg.contains("custom MATLAB functions cannot run here"), "{msg}");
+        assert!(
+            msg.contains("custom MATLAB functions cannot run here"),
+            "{msg}"
+        );
         assert!(msg.starts_with(&path.display().to_string()), "{msg}");
     }
 }
@@ -81,7 +114,10 @@ fn custtip_needs_registration() {
     let path = shared.join("fis-corpus/custtip.fis");
     let err = Fis::read(&path).unwrap_err();
     assert_eq!(err.line(), Some(8));
-    assert!(err.to_string().contains("custom AND function 'custand'"), "{err}");
+    assert!(
+        err.to_string().contains("custom AND function 'custand'"),
+        "{err}"
+    );
     assert!(err.to_string().contains("register_and"), "{err}");
 }
 
@@ -167,7 +203,10 @@ fn fast_path_is_bit_identical() {
             }
         }
     }
-    assert!(fast_models > 50, "fast path used on only {fast_models} variants");
+    assert!(
+        fast_models > 50,
+        "fast path used on only {fast_models} variants"
+    );
 }
 
 /// read → write → read gives an identical model for every corpus file.
@@ -191,7 +230,12 @@ fn write_read_round_trip() {
         .unwrap_or_else(|e| panic!("{name}: re-reading written text failed: {e}\n{text}"));
         assert_eq!(a, b, "{name}: model changed by write/read");
         // Bit-identical numbers (PartialEq on f64 would accept -0 == 0).
-        for (va, vb) in a.inputs().iter().chain(a.outputs()).zip(b.inputs().iter().chain(b.outputs())) {
+        for (va, vb) in a
+            .inputs()
+            .iter()
+            .chain(a.outputs())
+            .zip(b.inputs().iter().chain(b.outputs()))
+        {
             for (ma, mb) in va.mfs.iter().zip(&vb.mfs) {
                 let pa: Vec<u64> = ma.kind.params().iter().map(|v| v.to_bits()).collect();
                 let pb: Vec<u64> = mb.kind.params().iter().map(|v| v.to_bits()).collect();

@@ -59,7 +59,12 @@ fn base_is_valid() {
 fn malformed_inputs_table() {
     // (case, text, expected line, expected message fragment)
     let cases: Vec<(&str, String, Option<usize>, &str)> = vec![
-        ("empty file", String::new(), None, "empty file: no [System] section"),
+        (
+            "empty file",
+            String::new(),
+            None,
+            "empty file: no [System] section",
+        ),
         ("only comments", "% c\n# d\n\n".into(), None, "empty file"),
         (
             "text before a section",
@@ -99,7 +104,10 @@ fn malformed_inputs_table() {
         ),
         (
             "unknown key in input",
-            edit("Range=[0 10]\nNumMFs=2\nMF1='poor'", "Range=[0 10]\nColor='red'\nNumMFs=2\nMF1='poor'"),
+            edit(
+                "Range=[0 10]\nNumMFs=2\nMF1='poor'",
+                "Range=[0 10]\nColor='red'\nNumMFs=2\nMF1='poor'",
+            ),
             Some(17),
             "unknown key 'Color' in [Input1]",
         ),
@@ -291,7 +299,10 @@ fn malformed_inputs_table() {
         ),
         (
             "type-2 key",
-            edit("DefuzzMethod='centroid'", "DefuzzMethod='centroid'\nTypeReductionMethod='karnikmendel'"),
+            edit(
+                "DefuzzMethod='centroid'",
+                "DefuzzMethod='centroid'\nTypeReductionMethod='karnikmendel'",
+            ),
             Some(13),
             "type-2 fuzzy systems (mamfistype2/sugfistype2) are not supported",
         ),
@@ -424,7 +435,11 @@ fn sugeno_specific_errors() {
                MF1='c':'linear',[2 1]\n[Rules]\n1, 1 (1) : 1\n";
     Fis::parse(sug, "s.fis").unwrap();
     let cases = [
-        (sug.replace("1, 1 (1) : 1", "1, -1 (1) : 1"), 19, "NOT (negative) consequent"),
+        (
+            sug.replace("1, 1 (1) : 1", "1, -1 (1) : 1"),
+            19,
+            "NOT (negative) consequent",
+        ),
         (
             sug.replace("'wtaver'", "'centroid'"),
             7,
@@ -455,7 +470,10 @@ fn sugeno_specific_errors() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     // Sugeno ignores ImpMethod/AggMethod, so unknown names there are not errors.
-    let t = sug.replace("DefuzzMethod", "ImpMethod='custimp'\nAggMethod='custagg'\nDefuzzMethod");
+    let t = sug.replace(
+        "DefuzzMethod",
+        "ImpMethod='custimp'\nAggMethod='custagg'\nDefuzzMethod",
+    );
     let fis = Fis::parse(&t, "s.fis").unwrap();
     assert_eq!(fis.imp_method().to_string(), "custimp");
 }
@@ -468,10 +486,17 @@ fn byte_level_errors() {
     assert!(matches!(err.kind(), FisErrorKind::NotText(_)));
     assert!(err.to_string().contains("invalid UTF-8 byte 0xFF"), "{err}");
     let err = Fis::parse_bytes(b"MATLAB 5.0 MAT-file, Platform: GLNXA64", "m.fis", &c).unwrap_err();
-    assert!(err.to_string().contains("this is a MATLAB .mat file"), "{err}");
+    assert!(
+        err.to_string().contains("this is a MATLAB .mat file"),
+        "{err}"
+    );
     let err = Fis::read("/nonexistent/dir/x.fis").unwrap_err();
     assert!(matches!(err.kind(), FisErrorKind::Io(_)));
-    assert!(err.to_string().starts_with("/nonexistent/dir/x.fis: cannot read file"), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("/nonexistent/dir/x.fis: cannot read file"),
+        "{err}"
+    );
 }
 
 #[test]

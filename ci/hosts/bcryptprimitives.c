@@ -4,10 +4,10 @@
  * does not touch it.
  *
  * Rust's std (>= 1.78) imports bcryptprimitives.dll!ProcessPrng on Windows for its random keys
- * (HashMap seeds). Windows 10 and later have it; Wine 8.0 does not, so a DLL importing it fails to
- * load under Wine (../shared/specs/windows-build.md, notes and risk 3). This stub exports ProcessPrng
- * and forwards to advapi32's SystemFunction036 (RtlGenRandom), the documented-in-practice system
- * random source that older Rust used.
+ * (HashMap seeds). Windows 10 and later have it; Wine 8.0 does not, so a DLL importing it fails
+ * to load under Wine (../shared/specs/windows-build.md, notes and risk 3). This stub exports
+ * ProcessPrng and forwards to advapi32's SystemFunction036 (RtlGenRandom), the system random
+ * source that older Rust versions used.
  */
 #include <windows.h>
 

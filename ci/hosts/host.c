@@ -13,9 +13,9 @@
  *                [--rufc K=V]...
  *       Write a deterministic moving-ship input sequence (MODE 0, N x (MODE 1 STAGE 1, STAGE 2),
  *       MODE 99) to the text file MOTION; --iufc/--rufc set I_CONTROL(K)/R_CONTROL(K) (1-based,
- *       as the IUFC/RUFC records of the .DAT would). All reals are stored as the bit patterns of the f32
- *       values AQWA would pass, so every host (C, Fortran, Linux, Windows) feeds the plugin
- *       bit-identical inputs and a trace comparison measures the plugin alone.
+ *       as the IUFC/RUFC records of the .DAT would). All reals are stored as the bit patterns of
+ *       the f32 values AQWA would pass, so every host (C, Fortran, Linux, Windows) feeds the
+ *       plugin bit-identical inputs and a trace comparison measures the plugin alone.
  *   host run     LIB MOTION TRACE
  *       Load LIB, call USER_FORCE once per record of MOTION, write every output to TRACE and check
  *       the contract: ERRORFLAG = 0, every FORCE/ADDMASS element written (the buffers are
@@ -190,7 +190,7 @@ static void dof_motion(int k, double t, double *x, double *xdot) {
 }
 
 /* POSITION (COG in FRA, finite Euler angles) and VELOCITY (COG velocity, angular velocity vector
- * in FRA — not Euler-angle rates, spec §3) of structure s at time t. Structure s > 0 moves with a
+ * in FRA, not Euler-angle rates, spec §3) of structure s at time t. Structure s > 0 moves with a
  * time shift so that every column differs. */
 static void ship_state(const float *cog, int s, double t, float *pos, float *vel) {
     double x[6], xd[6];
@@ -540,7 +540,8 @@ static int cmd_compare(int argc, char **argv) {
         return 2;
     }
     int32_t na, ca, nb, cb;
-    if (!read_header(fa, argv[0], "fuzzymoor-trace") || !read_header(fb, argv[1], "fuzzymoor-trace") ||
+    if (!read_header(fa, argv[0], "fuzzymoor-trace") ||
+        !read_header(fb, argv[1], "fuzzymoor-trace") ||
         !read_i32(fa, &na) || !read_i32(fa, &ca) || !read_i32(fb, &nb) || !read_i32(fb, &cb))
         return 2;
     if ((na != nb && na != 1) || ca != cb || na < 1 || nb < 1 || nb > MAX_NSTRUC) {
@@ -563,7 +564,8 @@ static int cmd_compare(int argc, char **argv) {
             st.mismatches++;
         }
         /* FORCE(k,s) at (s-1)*6+(k-1), ADDMASS(i,j,s) at (s-1)*36+(j-1)*6+(i-1) (spec §1.3). */
-        for (int i = 0; i < 6 * na; i++) compare_value(&st, maxulps, c, ha, "FORCE", i, fra[i], frb[i]);
+        for (int i = 0; i < 6 * na; i++)
+            compare_value(&st, maxulps, c, ha, "FORCE", i, fra[i], frb[i]);
         for (int i = 0; i < 36 * na; i++)
             compare_value(&st, maxulps, c, ha, "ADDMASS", i, ama[i], amb[i]);
         for (int i = 6 * na; i < 6 * nb; i++) nonzero_other += bits_to_f(frb[i]) != 0.0f;
@@ -571,7 +573,8 @@ static int cmd_compare(int argc, char **argv) {
     }
     fclose(fa);
     fclose(fb);
-    if (nonzero_other) fprintf(stderr, "%ld non-zero outputs on structures 2..%d\n", nonzero_other, nb);
+    if (nonzero_other)
+        fprintf(stderr, "%ld non-zero outputs on structures 2..%d\n", nonzero_other, nb);
     int bad = st.mismatches > 0 || nonzero_other > 0;
     printf("host compare: %d calls, %ld values, %ld bit-identical, worst %lld ulps (|diff| %.3g), "
            "tolerance %ld ulps%s: %s\n", ca, st.compared, st.exact, (long long)st.worst,

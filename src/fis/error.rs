@@ -125,7 +125,10 @@ pub enum FisErrorKind {
 
 /// A failure to load a `.fis` model (or to build an evaluator), with file, line and cause.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FisError {
+pub struct FisError(Box<Inner>);
+
+#[derive(Debug, Clone, PartialEq)]
+struct Inner {
     origin: String,
     line: Option<usize>,
     kind: FisErrorKind,
@@ -135,38 +138,38 @@ impl FisError {
     /// Creates an error for `origin` (file name/path as the caller named it) at an optional
     /// 1-based line.
     pub fn new(origin: impl Into<String>, line: Option<usize>, kind: FisErrorKind) -> Self {
-        FisError {
+        FisError(Box::new(Inner {
             origin: origin.into(),
             line,
             kind,
-        }
+        }))
     }
     /// The file name or path the model was read from (as given by the caller).
     pub fn origin(&self) -> &str {
-        &self.origin
+        &self.0.origin
     }
     /// The 1-based line number of the offending line, when one applies.
     pub fn line(&self) -> Option<usize> {
-        self.line
+        self.0.line
     }
     /// The typed cause.
     pub fn kind(&self) -> &FisErrorKind {
-        &self.kind
+        &self.0.kind
     }
 }
 
 impl fmt::Display for FisError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.line {
-            Some(l) => write!(f, "{}:{}: {}", self.origin, l, self.kind),
-            None => write!(f, "{}: {}", self.origin, self.kind),
+        match self.0.line {
+            Some(l) => write!(f, "{}:{}: {}", self.0.origin, l, self.0.kind),
+            None => write!(f, "{}: {}", self.0.origin, self.0.kind),
         }
     }
 }
 
 impl std::error::Error for FisError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        Some(&self.kind)
+        Some(&self.0.kind)
     }
 }
 

@@ -27,7 +27,7 @@
 //! * sums and probor keep rule order; the centroid's sums keep grid order (zeros skipped).
 //!
 //! The fast path is used when Imp is min/prod, Agg is max/sum/probor, all sampled rows are finite
-//! and ≥ 0, and (checked per evaluation) every rule strength is finite and ≥ 0 — otherwise (NaN
+//! and ≥ 0, the grid is finite, and (checked per evaluation) every rule strength is finite and ≥ 0 — otherwise (NaN
 //! input, custom functions) the reference path runs. Neither path allocates.
 //!
 //! `min`/`max` are fis.c's `x < y ? x : y` / `x > y ? x : y`, which fixes the result with NaN.
@@ -74,7 +74,9 @@ pub struct DiagnosticPolicy {
 /// Evaluator options (MATLAB `evalfisOptions`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct EvalOptions {
-    /// Number of output sample points N > 1 (`NumSamplePoints`); default 101.
+    /// Number of output sample points N > 1 (`NumSamplePoints`); default 101. Any N in
+    /// `2..=MAX_POINTS` is honoured as in current MATLAB (the FLT 2.x MEX silently raised
+    /// N < 101 to 101; spec §2.1 step 4).
     pub points: usize,
     /// Diagnostic policy.
     pub policy: DiagnosticPolicy,
@@ -241,7 +243,18 @@ pub struct Evaluator {
     slot_base: Vec<usize>,
     rows: Vec<f64>,
     support: Vec<(usize, usize)>,
+    /// Merged strength per row slot.
     slot_w: Vec<f64>,
+    /// For each row slot, the rules (in rule order) whose consequent is that slot: CSR
+    /// `slot_rules[slot_rules_start[s]..slot_rules_start[s + 1]]`.
+    slot_rules_start: Vec<usize>,
+    slot_rules: Vec<u32>,
+    /// Per output, the row slots some rule uses: `used_slots[used_base[j]..used_base[j + 1]]`
+    /// (others keep strength 0 forever).
+    used_base: Vec<usize>,
+    used_slots: Vec<u32>,
+    /// Active (row offset, strength) pairs of the current output (capacity reserved at build).
+    active: Vec<(usize, f64)>,
     fast: bool,
     merge: bool,
     agg_buf: Vec<f64>,
@@ -330,12 +343,16 @@ impl Evaluator {
         let and_op = match &fis.and_method {
             AndMethod::Min => Norm::Min,
             AndMethod::Prod => Norm::Prod,
-            AndMethod::Custom(c) => Norm::Custom(c.func().cloned().unwrap_or_else(|| unreg(c.name()))),
+            AndMethod::Custom(c) => {
+                Norm::Custom(c.func().cloned().unwrap_or_else(|| unreg(c.name())))
+            }
         };
         let or_op = match &fis.or_method {
             OrMethod::Max => Norm::Max,
             OrMethod::Probor => Norm::Probor,
-            OrMethod::Custom(c) => Norm::Custom(c.func().cloned().unwrap_or_else(|| unreg(c.name()))),
+            OrMethod::Custom(c) => {
+                Norm::Custom(c.func().cloned().unwrap_or_else(|| unreg(c.name())))
+            }
         };
         let imp = match &fis.imp_method {
             ImpMethod::Min => Imp::Min,
@@ -349,7 +366,9 @@ impl Evaluator {
             AggMethod::Max => Agg::Max,
             AggMethod::Probor => Agg::Probor,
             AggMethod::Sum => Agg::Sum,
-            AggMethod::Custom(c) => Agg::Custom(c.func().cloned().unwrap_or_else(|| unreg(c.name()))),
+            AggMethod::Custom(c) => {
+                Agg::Custom(c.func().cloned().unwrap_or_else(|| unreg(c.name())))
+            }
         };
         let defuzz = match &fis.defuzz_method {
             DefuzzMethod::Centroid => Defuzz::Centroid,
@@ -438,8 +457,39 @@ impl Evaluator {
                 }
             }
         }
+        let n_slots = support.len();
+        let mut slot_rules_start = Vec::with_capacity(n_slots + 1);
+        let mut slot_rules = Vec::new();
+        for s in 0..n_slots {
+            slot_rules_start.push(slot_rules.len());
+            for r in 0..n_rules {
+                for j in 0..n_out {
+                    if cons_slot[r * n_out + j] == s as u32 {
+                        slot_rules.push(r as u32);
+                    }
+                }
+            }
+        }
+        slot_rules_start.push(slot_rules.len());
+        let mut used_base = Vec::with_capacity(n_out + 1);
+        let mut used_slots = Vec::new();
+        if !sugeno {
+            for j in 0..n_out {
+                used_base.push(used_slots.len());
+                for s in slot_base[j]..slot_base[j + 1] {
+                    if slot_rules_start[s + 1] > slot_rules_start[s] {
+                        used_slots.push(s as u32);
+                    }
+                }
+            }
+            used_base.push(used_slots.len());
+        }
+        // Skipping zero terms of the centroid sums is exact only for finite grid points
+        // (0 · ∞ = NaN); a grid overflows when hi − lo does.
+        let grid_ok = grid.iter().all(|x: &f64| x.is_finite());
         let fast = !sugeno
             && rows_ok
+            && grid_ok
             && matches!(imp, Imp::Min | Imp::Prod)
             && matches!(agg, Agg::Max | Agg::Sum | Agg::Probor);
         let merge = matches!(agg, Agg::Max);
@@ -488,6 +538,13 @@ impl Evaluator {
             out_range,
             grid,
             slot_w: vec![0.0; support.len()],
+            slot_rules_start,
+            slot_rules,
+            used_base,
+            used_slots,
+            active: Vec::with_capacity(
+                slot_base.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0),
+            ),
             slot_base,
             rows,
             support,
@@ -599,13 +656,17 @@ impl Evaluator {
         } else {
             let fast = self.fast && all_ok && !self.reference;
             for (j, out) in outputs.iter_mut().enumerate() {
-                let (a, b) = if fast {
-                    self.aggregate_fast(j)
+                let (y, empty) = if fast && self.merge && matches!(self.defuzz, Defuzz::Centroid) {
+                    self.fused_centroid(j)
                 } else {
-                    self.aggregate_reference(j);
-                    (0, self.points)
+                    let (a, b) = if fast {
+                        self.aggregate_fast(j)
+                    } else {
+                        self.aggregate_reference(j);
+                        (0, self.points)
+                    };
+                    self.defuzzify(j, a, b)
                 };
-                let (y, empty) = self.defuzzify(j, a, b);
                 *out = y;
                 diag.empty_outputs += empty as u32;
             }
@@ -692,7 +753,7 @@ impl Evaluator {
             };
             let w = self.weight[r] * f;
             // NaN fails `>=`; +Inf fails `<`.
-            all_ok &= (w >= 0.0) & (w < f64::INFINITY);
+            all_ok &= (0.0..f64::INFINITY).contains(&w);
             any_pos |= w > 0.0;
             self.w[r] = w;
         }
@@ -710,6 +771,20 @@ impl Evaluator {
         let mut any_pos = false;
         if n_in == 0 {
             return self.fire_rules();
+        }
+        if n_in == 2 {
+            for ((w, ix), &weight) in self
+                .w
+                .iter_mut()
+                .zip(self.ante_ix.chunks_exact(2))
+                .zip(&self.weight)
+            {
+                let v = weight * op(ext[ix[0] as usize], ext[ix[1] as usize]);
+                nan |= v.is_nan();
+                any_pos |= v > 0.0;
+                *w = v;
+            }
+            return (!nan, any_pos);
         }
         for ((w, ix), &weight) in self
             .w
@@ -793,31 +868,138 @@ impl Evaluator {
         }
     }
 
+    /// `slot_w[s] = max of w_r over the rules whose consequent is slot s` for output j (0 for
+    /// none). Order-free and exact for non-NaN strengths; one register fold per slot.
+    #[inline]
+    fn merge_slots(&mut self, j: usize) {
+        for &s in &self.used_slots[self.used_base[j]..self.used_base[j + 1]] {
+            let s = s as usize;
+            let mut m = 0.0;
+            for &r in &self.slot_rules[self.slot_rules_start[s]..self.slot_rules_start[s + 1]] {
+                m = fmax(m, self.w[r as usize]);
+            }
+            self.slot_w[s] = m;
+        }
+    }
+
+    /// Max aggregation (min/prod implication) fused with the centroid, point by point over the
+    /// union of the active supports: the aggregated value at each point is the max over the
+    /// merged consequent rows (exact, order-free), and the two centroid sums run in grid order
+    /// exactly as in [`Self::defuzzify`], so the result is bit-identical to the reference path.
+    fn fused_centroid(&mut self, j: usize) -> (f64, bool) {
+        let n = self.points;
+        self.merge_slots(j);
+        let (mut lo, mut hi) = (n, 0usize);
+        self.active.clear();
+        for &s in &self.used_slots[self.used_base[j]..self.used_base[j + 1]] {
+            let s = s as usize;
+            let w = self.slot_w[s];
+            let (a, b) = self.support[s];
+            if w > 0.0 && a < b {
+                lo = lo.min(a);
+                hi = hi.max(b);
+                // Within the reserved capacity: no allocation.
+                self.active.push((s * n, w));
+            }
+        }
+        let [rlo, rhi] = self.out_range[j];
+        let mid = (rlo + rhi) / 2.0;
+        if lo >= hi {
+            return (mid, true);
+        }
+        let (total, sum) = if matches!(self.imp, Imp::Min) {
+            self.fused_sums(j, lo, hi, fmin)
+        } else {
+            self.fused_sums(j, lo, hi, |w, m| w * m)
+        };
+        if total == 0.0 {
+            (mid, true)
+        } else {
+            (sum / total, false)
+        }
+    }
+
+    /// The centroid sums `(Σ g_k, Σ g_k x_k)` over `lo..hi` in grid order, with
+    /// `g_k = max_s imp(W_s, row_s[k])` over the active slots (unrolled for 1–3 slots).
+    #[inline(always)]
+    fn fused_sums(
+        &self,
+        j: usize,
+        lo: usize,
+        hi: usize,
+        imp: impl Fn(f64, f64) -> f64,
+    ) -> (f64, f64) {
+        let n = self.points;
+        let grid = &self.grid[j * n + lo..j * n + hi];
+        let row = |off: usize| &self.rows[off + lo..off + hi];
+        let (mut total, mut sum) = (0.0, 0.0);
+        match self.active[..] {
+            [(o0, w0)] => {
+                for (&x, &m0) in grid.iter().zip(row(o0)) {
+                    let g = fmax(0.0, imp(w0, m0));
+                    total += g;
+                    sum += g * x;
+                }
+            }
+            [(o0, w0), (o1, w1)] => {
+                for ((&x, &m0), &m1) in grid.iter().zip(row(o0)).zip(row(o1)) {
+                    let g = fmax(fmax(0.0, imp(w0, m0)), imp(w1, m1));
+                    total += g;
+                    sum += g * x;
+                }
+            }
+            [(o0, w0), (o1, w1), (o2, w2)] => {
+                for (((&x, &m0), &m1), &m2) in grid.iter().zip(row(o0)).zip(row(o1)).zip(row(o2)) {
+                    let g = fmax(fmax(fmax(0.0, imp(w0, m0)), imp(w1, m1)), imp(w2, m2));
+                    total += g;
+                    sum += g * x;
+                }
+            }
+            _ => {
+                for (k, &x) in (lo..hi).zip(grid) {
+                    let mut g = 0.0;
+                    for &(off, w) in &self.active {
+                        g = fmax(g, imp(w, self.rows[off + k]));
+                    }
+                    total += g;
+                    sum += g * x;
+                }
+            }
+        }
+        (total, sum)
+    }
+
     /// Aggregation over precomputed rows and their supports; returns the index range outside
     /// which the aggregated set is zero. Bit-identical to [`Self::aggregate_reference`] under
     /// the conditions in the module docs.
     fn aggregate_fast(&mut self, j: usize) -> (usize, usize) {
         let n = self.points;
-        self.agg_buf.fill(0.0);
         let (mut lo, mut hi) = (n, 0usize);
         let min_imp = matches!(self.imp, Imp::Min);
+        // The centroid reads only the union of the active supports; the other defuzzifiers
+        // read the whole grid.
+        let centroid = matches!(self.defuzz, Defuzz::Centroid);
         if self.merge {
             let (s0, s1) = (self.slot_base[j], self.slot_base[j + 1]);
-            self.slot_w[s0..s1].fill(0.0);
-            for r in 0..self.n_rules {
-                let w = self.w[r];
-                let s = self.cons_slot[r * self.n_out + j];
-                if w > 0.0 && s != NO_SLOT {
-                    let s = s as usize;
-                    self.slot_w[s] = fmax(self.slot_w[s], w);
+            self.merge_slots(j);
+            for s in s0..s1 {
+                let (a, b) = self.support[s];
+                if self.slot_w[s] > 0.0 && a < b {
+                    lo = lo.min(a);
+                    hi = hi.max(b);
                 }
+            }
+            if centroid {
+                if lo < hi {
+                    self.agg_buf[lo..hi].fill(0.0);
+                }
+            } else {
+                self.agg_buf.fill(0.0);
             }
             for s in s0..s1 {
                 let w = self.slot_w[s];
                 let (a, b) = self.support[s];
                 if w > 0.0 && a < b {
-                    lo = lo.min(a);
-                    hi = hi.max(b);
                     let row = &self.rows[s * n + a..s * n + b];
                     let g = &mut self.agg_buf[a..b];
                     if min_imp {
@@ -832,6 +1014,7 @@ impl Evaluator {
                 }
             }
         } else {
+            self.agg_buf.fill(0.0);
             let sum = matches!(self.agg, Agg::Sum);
             for r in 0..self.n_rules {
                 let w = self.w[r];
@@ -1014,6 +1197,25 @@ mod tests {
                 expected: 1,
                 got: 0
             }
+        );
+    }
+
+    #[test]
+    fn overflowing_grid_disables_fast_path() {
+        // hi - lo overflows: step = inf, grid point 0 = lo + inf * 0 = NaN.
+        let text = "[System]\nName='t'\nNumInputs=1\nNumOutputs=1\nNumRules=1\n[Input1]\n\
+                    Name='x'\nRange=[0 1]\nNumMFs=1\nMF1='a':'trimf',[0 0.5 1]\n[Output1]\n\
+                    Name='y'\nRange=[-1e308 1e308]\nNumMFs=1\nMF1='b':'smf',[0 1]\n\
+                    [Rules]\n1, 1 (1) : 1\n";
+        let fis = Fis::parse(text, "t.fis").unwrap();
+        let mut ev = Evaluator::new(&fis);
+        assert!(!ev.uses_fast_path());
+        let mut y = [0.0];
+        ev.eval(&[0.5], &mut y).unwrap();
+        assert!(
+            y[0].is_nan(),
+            "the MATLAB formula on this grid gives NaN, got {}",
+            y[0]
         );
     }
 

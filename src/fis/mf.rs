@@ -198,8 +198,8 @@ impl fmt::Debug for MfKind {
 
 /// The built-in MF type names, in MATLAB spelling.
 pub const BUILTIN_MF_TYPES: [&str; 15] = [
-    "trimf", "trapmf", "gaussmf", "gauss2mf", "gbellmf", "sigmf", "dsigmf", "psigmf", "pimf", "smf",
-    "zmf", "linsmf", "linzmf", "constant", "linear",
+    "trimf", "trapmf", "gaussmf", "gauss2mf", "gbellmf", "sigmf", "dsigmf", "psigmf", "pimf",
+    "smf", "zmf", "linsmf", "linzmf", "constant", "linear",
 ];
 
 #[inline]
@@ -253,7 +253,7 @@ impl MfKind {
     ///
     /// For the Sugeno output kinds [`MfKind::Constant`] and [`MfKind::Linear`] this returns NaN
     /// (they are not membership functions); use [`MfKind::sugeno_value`].
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64) -> f64 {
         match *self {
             MfKind::Trimf { a, b, c } => {
@@ -566,7 +566,9 @@ impl MfKind {
             "linsmf" | "linzmf" => {
                 let (a, b) = (p[0], p[1]);
                 if a > b {
-                    return Err(format!("{type_name} requires a <= b, got a = {a} > b = {b}"));
+                    return Err(format!(
+                        "{type_name} requires a <= b, got a = {a} > b = {b}"
+                    ));
                 }
                 if type_name == "linsmf" {
                     MfKind::Linsmf { a, b }
@@ -642,8 +644,18 @@ mod tests {
             ("sigmf", &[2.0, 4.0], 4.0, 0.5),
             ("sigmf", &[2.0, 4.0], inf, 1.0),
             ("sigmf", &[2.0, 4.0], -inf, 0.0),
-            ("dsigmf", &[5.0, 2.0, 5.0, 7.0], 2.0, (0.5 - 1.0 / (1.0 + 25f64.exp())).abs()),
-            ("psigmf", &[2.0, 3.0, -5.0, 8.0], 3.0, 0.5 * (1.0 / (1.0 + (-25f64).exp()))),
+            (
+                "dsigmf",
+                &[5.0, 2.0, 5.0, 7.0],
+                2.0,
+                (0.5 - 1.0 / (1.0 + 25f64.exp())).abs(),
+            ),
+            (
+                "psigmf",
+                &[2.0, 3.0, -5.0, 8.0],
+                3.0,
+                0.5 * (1.0 / (1.0 + (-25f64).exp())),
+            ),
             ("smf", &[1.0, 8.0], 1.0, 0.0),
             ("smf", &[1.0, 8.0], 4.5, 0.5),
             ("smf", &[1.0, 8.0], 8.0, 1.0),
@@ -724,7 +736,11 @@ mod tests {
             ("gauss2mf", &[1.0, 1.0, 0.0, 2.0], "sigma2 != 0"),
             ("gbellmf", &[0.0, 1.0, 2.0], "a != 0"),
             ("trimf", &[1.0, 2.0], "needs 3 parameters, got 2"),
-            ("linear", &[1.0, 2.0], "needs 3 parameters (NumInputs + 1 = 2 + 1), got 2"),
+            (
+                "linear",
+                &[1.0, 2.0],
+                "needs 3 parameters (NumInputs + 1 = 2 + 1), got 2",
+            ),
             ("linsmf", &[2.0, 1.0], "a <= b"),
         ];
         for &(t, p, msg) in bad {
@@ -740,7 +756,11 @@ mod tests {
                 c: -4.0
             }
         );
-        assert!(MfKind::from_matlab("custmf", &[1.0], 2, &c).unwrap().is_none());
+        assert!(
+            MfKind::from_matlab("custmf", &[1.0], 2, &c)
+                .unwrap()
+                .is_none()
+        );
     }
 
     #[test]

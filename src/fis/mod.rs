@@ -222,7 +222,11 @@ impl Fis {
     }
     /// Parses raw bytes (as read from a file): rejects binary and non-UTF-8 content with a
     /// typed error instead of panicking.
-    pub fn parse_bytes(bytes: &[u8], origin: &str, custom: &CustomFunctions) -> Result<Fis, FisError> {
+    pub fn parse_bytes(
+        bytes: &[u8],
+        origin: &str,
+        custom: &CustomFunctions,
+    ) -> Result<Fis, FisError> {
         reader::parse_bytes(bytes, origin, custom)
     }
     /// The model in MATLAB `writefis` layout (`Version=2.0`), numbers in the shortest form that

@@ -240,7 +240,10 @@ fn quoted<'a>(cx: &Ctx, e: &'a Entry) -> Res<&'a str> {
             e.line,
             FisErrorKind::BadValue {
                 key: e.key.clone(),
-                reason: format!("expected a single-quoted string like 'name', found {}", clip(v)),
+                reason: format!(
+                    "expected a single-quoted string like 'name', found {}",
+                    clip(v)
+                ),
             },
         ))
     }
@@ -360,7 +363,10 @@ fn parse_system<'a>(cx: &Ctx, sec: &'a Section, custom: &CustomFunctions) -> Res
         if e.key == "TypeReductionMethod" {
             return Err(type2(cx, e.line, "key 'TypeReductionMethod'"));
         }
-        if matches!(e.key.as_str(), "NumFIS" | "FISTree" | "Connections" | "NumConnections") {
+        if matches!(
+            e.key.as_str(),
+            "NumFIS" | "FISTree" | "Connections" | "NumConnections"
+        ) {
             return Err(cx.at(
                 e.line,
                 FisErrorKind::Unsupported(format!(
@@ -528,13 +534,7 @@ fn parse_system<'a>(cx: &Ctx, sec: &'a Section, custom: &CustomFunctions) -> Res
                 (false, _) => match custom.defuzzes.get(n) {
                     Some(f) => DefuzzMethod::Custom(CustomFn::new(n.into(), Some(f.clone()))),
                     None => {
-                        return Err(unregistered(
-                            cx,
-                            e,
-                            "defuzzification",
-                            n,
-                            "register_defuzz",
-                        ));
+                        return Err(unregistered(cx, e, "defuzzification", n, "register_defuzz"));
                     }
                 },
             }
@@ -677,19 +677,19 @@ fn parse_var(
     let sugeno = sys.fis_type == FisType::Sugeno;
     let mut mfs = Vec::with_capacity(n_mfs);
     for e in mf_entries {
-        let (mname, ty, ptext) = split_mf(&e.value)
-            .map_err(|m| cx.at(e.line, FisErrorKind::Syntax(m)))?;
-        if let Some(close) = ptext.find(']').filter(|_| ptext.starts_with('[')) {
-            if !ptext[close + 1..].trim().is_empty() {
-                return Err(type2(
-                    cx,
-                    e.line,
-                    &format!(
-                        "extra fields after the parameters of MF '{mname}' ({})",
-                        clip(ptext[close + 1..].trim())
-                    ),
-                ));
-            }
+        let (mname, ty, ptext) =
+            split_mf(&e.value).map_err(|m| cx.at(e.line, FisErrorKind::Syntax(m)))?;
+        if let Some(close) = ptext.find(']').filter(|_| ptext.starts_with('['))
+            && !ptext[close + 1..].trim().is_empty()
+        {
+            return Err(type2(
+                cx,
+                e.line,
+                &format!(
+                    "extra fields after the parameters of MF '{mname}' ({})",
+                    clip(ptext[close + 1..].trim())
+                ),
+            ));
         }
         let params = expr::eval_list(ptext).map_err(|reason| {
             cx.at(
@@ -777,7 +777,13 @@ fn parse_rule(
     let (ni, no) = (inputs.len(), outputs.len());
     let cleaned: String = text
         .chars()
-        .map(|c| if matches!(c, ',' | '(' | ')' | ':') { ' ' } else { c })
+        .map(|c| {
+            if matches!(c, ',' | '(' | ')' | ':') {
+                ' '
+            } else {
+                c
+            }
+        })
         .collect();
     let mut nums = Vec::with_capacity(ni + no + 2);
     for tok in cleaned.split_whitespace() {
@@ -865,9 +871,7 @@ fn parse_rule(
     } else {
         return Err(cx.at(
             line,
-            FisErrorKind::InvalidRule(format!(
-                "connection must be 1 (AND) or 2 (OR), found {c}"
-            )),
+            FisErrorKind::InvalidRule(format!("connection must be 1 (AND) or 2 (OR), found {c}")),
         ));
     };
     if antecedent.iter().all(|&k| k == 0) {
@@ -897,7 +901,12 @@ pub(crate) fn parse(text: &str, origin: &str, custom: &CustomFunctions) -> Res<F
     let sys_sec = sections
         .iter()
         .find(|s| s.kind == SecKind::System)
-        .ok_or_else(|| cx.at(sections[0].line, FisErrorKind::MissingSection("System".into())))?;
+        .ok_or_else(|| {
+            cx.at(
+                sections[0].line,
+                FisErrorKind::MissingSection("System".into()),
+            )
+        })?;
     let sys = parse_system(&cx, sys_sec, custom)?;
     for s in &sections {
         let (k, n, what, l) = match s.kind {
@@ -937,17 +946,17 @@ pub(crate) fn parse(text: &str, origin: &str, custom: &CustomFunctions) -> Res<F
     for (line, t) in &rules_sec.rule_lines {
         rules.push(parse_rule(&cx, *line, t, &inputs, &outputs, sugeno)?);
     }
-    if let Some((n, line)) = sys.n_rules {
-        if n != rules.len() {
-            return Err(cx.at(
-                line,
-                FisErrorKind::Count(format!(
-                    "NumRules={n} but [Rules] (line {}) has {} rule lines",
-                    rules_sec.line,
-                    rules.len()
-                )),
-            ));
-        }
+    if let Some((n, line)) = sys.n_rules
+        && n != rules.len()
+    {
+        return Err(cx.at(
+            line,
+            FisErrorKind::Count(format!(
+                "NumRules={n} but [Rules] (line {}) has {} rule lines",
+                rules_sec.line,
+                rules.len()
+            )),
+        ));
     }
     Ok(Fis {
         name: sys.name,
@@ -961,4 +970,84 @@ pub(crate) fn parse(text: &str, origin: &str, custom: &CustomFunctions) -> Res<F
         outputs,
         rules,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn comments_are_cut_outside_quotes_only() {
+        assert_eq!(strip_comment("Range=[0 1] % c"), "Range=[0 1] ");
+        assert_eq!(strip_comment("Name='a%b' # c"), "Name='a%b' ");
+        assert_eq!(strip_comment("% whole line"), "");
+        assert_eq!(
+            strip_comment("MF1='x#1':'trimf',[0 1 2]"),
+            "MF1='x#1':'trimf',[0 1 2]"
+        );
+    }
+
+    #[test]
+    fn mf_lines_split_like_matlab() {
+        assert_eq!(
+            split_mf("'R1-In1 a' : 'trapmf', [0 1 3 7]"),
+            Ok(("R1-In1 a", "trapmf", "[0 1 3 7]"))
+        );
+        assert_eq!(
+            split_mf("'a':'trimf',[0 1 2]"),
+            Ok(("a", "trimf", "[0 1 2]"))
+        );
+        assert!(
+            split_mf("a:'trimf',[0 1 2]")
+                .unwrap_err()
+                .contains("single-quoted")
+        );
+        assert!(
+            split_mf("'a''trimf',[0 1 2]")
+                .unwrap_err()
+                .contains("missing ':'")
+        );
+        assert!(
+            split_mf("'a':'trimf' [0 1 2]")
+                .unwrap_err()
+                .contains("missing ','")
+        );
+        assert!(split_mf("'a").unwrap_err().contains("unterminated MF name"));
+    }
+
+    #[test]
+    fn section_names() {
+        let cx = Ctx { origin: "t" };
+        assert_eq!(section_kind(&cx, "Input12", 1).unwrap(), SecKind::Input(12));
+        assert_eq!(section_kind(&cx, "Output1", 1).unwrap(), SecKind::Output(1));
+        assert!(
+            section_kind(&cx, "Input0", 3)
+                .unwrap_err()
+                .to_string()
+                .contains("t:3:")
+        );
+        assert!(matches!(
+            section_kind(&cx, "Inputs", 1).unwrap_err().kind(),
+            FisErrorKind::UnknownSection(_)
+        ));
+        assert!(matches!(
+            section_kind(&cx, "FIS2", 1).unwrap_err().kind(),
+            FisErrorKind::Unsupported(_)
+        ));
+    }
+
+    #[test]
+    fn multi_output_rules_with_zero_consequents() {
+        let t = "[System]\nName='m'\nNumInputs=2\nNumOutputs=2\nNumRules=2\n\
+                 [Input1]\nName='a'\nRange=[0 1]\nNumMFs=1\nMF1='x':'trimf',[0 0.5 1]\n\
+                 [Input2]\nName='b'\nRange=[0 1]\nNumMFs=1\nMF1='x':'trimf',[0 0.5 1]\n\
+                 [Output1]\nName='p'\nRange=[0 1]\nNumMFs=1\nMF1='x':'trimf',[0 0.5 1]\n\
+                 [Output2]\nName='q'\nRange=[0 1]\nNumMFs=1\nMF1='x':'trimf',[0 0.5 1]\n\
+                 [Rules]\n1 0, 1 0 (1) : 1\n0 -1, 0 -1 (0.25) : 2\n";
+        let fis = parse(t, "m.fis", &CustomFunctions::new()).unwrap();
+        assert_eq!(fis.rules()[0].consequent, vec![1, 0]);
+        assert_eq!(fis.rules()[1].antecedent, vec![0, -1]);
+        assert_eq!(fis.rules()[1].connection, Connection::Or);
+        assert_eq!(fis.rules()[1].weight, 0.25);
+    }
 }

@@ -54,6 +54,7 @@ pub struct RunLog {
     csv_path: Option<PathBuf>,
     csv: Option<BufWriter<File>>,
     rows_since_flush: u32,
+    row: Vec<u8>,
     diag_path: Option<PathBuf>,
     diag: Option<BufWriter<File>>,
     decimation: u32,
@@ -152,6 +153,8 @@ impl RunLog {
             csv_path,
             csv,
             rows_since_flush: 0,
+            // A row is at most ~60 bytes + 47 columns × 16 bytes per platform (≤ 12 legs).
+            row: Vec::with_capacity(64 + platforms.len() * 48 * 16),
             diag_path,
             diag,
             decimation,
@@ -231,9 +234,12 @@ u{u}_util_stroke,u{u}_util_leg_force,u{u}_util_holding"
         message: std::fmt::Arguments<'_>,
     ) -> Result<(), PluginError> {
         let w = &mut self.events;
+        // TIME arrives as REAL*4: print it at that precision ("t=0.1", not 0.10000000149).
+        #[allow(clippy::cast_possible_truncation)]
+        let t = time as f32;
         let r = (|| -> std::io::Result<()> {
             write_stamp(w)?;
-            writeln!(w, " t={time} {level} {message}")?;
+            writeln!(w, " t={t} {level} {message}")?;
             w.flush()
         })();
         r.map_err(|e| PluginError::LogIo {
@@ -268,49 +274,52 @@ u{u}_util_stroke,u{u}_util_leg_force,u{u}_util_holding"
         if !step.is_multiple_of(u64::from(self.decimation)) {
             return Ok(());
         }
-        // f32 precision (7 digits) is plenty for a log and formats faster.
+        // 7 significant digits (REAL*4 precision) in a hand-rolled formatter: core::fmt's
+        // shortest round-trip printing of ~100 numbers per row cost ~6 µs per row.
+        let b = &mut self.row;
+        b.clear();
+        push_u64(b, step);
+        b.push(b',');
         #[allow(clippy::cast_possible_truncation)]
-        let f = |x: f64| x as f32;
-        let r = (|| -> std::io::Result<()> {
-            write!(w, "{step},{}", time)?;
-            for ((p, r), a) in platforms.iter().zip(results).zip(alarms) {
-                write!(
-                    w,
-                    ",{},{},{},{},{},{}",
-                    f(r.sd),
-                    f(r.rate),
-                    f(r.damp_level),
-                    f(r.resilience_level),
-                    f(r.damping),
-                    f(r.stiffness)
-                )?;
-                for x in r.wrench {
-                    write!(w, ",{}", f(x))?;
-                }
-                write!(
-                    w,
-                    ",{},{},{},{},{},{},{},{},{},{},{}",
-                    f(r.pad_pull),
-                    f(r.pad_shear),
-                    f(r.power),
-                    f(r.ramp),
-                    u8::from(r.attached),
-                    a[Quantity::Stroke as usize] as u8,
-                    a[Quantity::LegForce as usize] as u8,
-                    a[Quantity::Holding as usize] as u8,
-                    f(r.utilisation[0]),
-                    f(r.utilisation[1]),
-                    f(r.utilisation[2])
-                )?;
-                for x in &r.strokes[..p.legs] {
-                    write!(w, ",{}", f(*x))?;
-                }
-                for x in &r.leg_forces[..p.legs] {
-                    write!(w, ",{}", f(*x))?;
-                }
+        let t32 = time as f32;
+        let _ = write!(b, "{t32}");
+        for ((p, r), a) in platforms.iter().zip(results).zip(alarms) {
+            for x in [
+                r.sd,
+                r.rate,
+                r.damp_level,
+                r.resilience_level,
+                r.damping,
+                r.stiffness,
+            ]
+            .into_iter()
+            .chain(r.wrench)
+            .chain([r.pad_pull, r.pad_shear, r.power, r.ramp])
+            {
+                b.push(b',');
+                push_sci(b, x);
             }
-            writeln!(w)
-        })();
+            for v in [
+                u8::from(r.attached),
+                a[Quantity::Stroke as usize] as u8,
+                a[Quantity::LegForce as usize] as u8,
+                a[Quantity::Holding as usize] as u8,
+            ] {
+                b.push(b',');
+                push_u64(b, u64::from(v));
+            }
+            for x in r
+                .utilisation
+                .iter()
+                .chain(&r.strokes[..p.legs])
+                .chain(&r.leg_forces[..p.legs])
+            {
+                b.push(b',');
+                push_sci(b, *x);
+            }
+        }
+        b.push(b'\n');
+        let r = w.write_all(b);
         let mut r = r;
         self.rows_since_flush += 1;
         if r.is_ok() && self.rows_since_flush >= CSV_FLUSH_ROWS {
@@ -378,6 +387,99 @@ u{u}_util_stroke,u{u}_util_leg_force,u{u}_util_holding"
     }
 }
 
+/// Exact powers of ten representable in f64.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+fn pow10(e: i32) -> f64 {
+    match e.unsigned_abs() as usize {
+        k if k < POW10.len() && e >= 0 => POW10[k],
+        k if k < POW10.len() => 1.0 / POW10[k],
+        _ => 10f64.powi(e),
+    }
+}
+
+/// Appends the decimal digits of `v`.
+fn push_u64(out: &mut Vec<u8>, mut v: u64) {
+    let mut d = [0u8; 20];
+    let mut i = d.len();
+    loop {
+        i -= 1;
+        d[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&d[i..]);
+}
+
+/// Appends `x` in scientific notation with 7 significant digits (`-1.234567e5`), `0` for
+/// zero and magnitudes below 1e-290, `NaN`/`inf`/`-inf` otherwise. Never allocates when
+/// `out` has 16 bytes of spare capacity.
+pub fn push_sci(out: &mut Vec<u8>, x: f64) {
+    if x.is_nan() {
+        out.extend_from_slice(b"NaN");
+        return;
+    }
+    if x.is_infinite() {
+        out.extend_from_slice(if x > 0.0 { b"inf" } else { b"-inf" });
+        return;
+    }
+    let a = x.abs();
+    if a < 1e-290 {
+        out.push(b'0');
+        return;
+    }
+    if x < 0.0 {
+        out.push(b'-');
+    }
+    // Decimal exponent estimate from the binary one: floor(e2·log10 2) via 78913/2^18
+    // (exact for |e2| < 1700), corrected by the mantissa checks below.
+    let e2 = i32::try_from((a.to_bits() >> 52) & 0x7ff).unwrap_or(1023) - 1023;
+    let mut e = (e2 * 78_913) >> 18;
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let mut m = (a * pow10(6 - e)).round() as u64;
+    if m >= 10_000_000 {
+        e += 1;
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let m2 = (a * pow10(6 - e)).round() as u64;
+        m = m2.min(9_999_999);
+    } else if m < 1_000_000 {
+        e -= 1;
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let m2 = (a * pow10(6 - e)).round() as u64;
+        m = m2.clamp(1_000_000, 9_999_999);
+    }
+    // Assemble "d.dddddde[-]x" on the stack and append it in one copy.
+    let mut buf = [0u8; 16];
+    for i in (0..7).rev() {
+        buf[if i == 0 { 0 } else { i + 1 }] = b'0' + (m % 10) as u8;
+        m /= 10;
+    }
+    buf[1] = b'.';
+    buf[8] = b'e';
+    let mut n = 9;
+    if e < 0 {
+        buf[n] = b'-';
+        n += 1;
+    }
+    let mut ea = e.unsigned_abs();
+    let start = n;
+    loop {
+        buf[n] = b'0' + (ea % 10) as u8;
+        n += 1;
+        ea /= 10;
+        if ea == 0 {
+            break;
+        }
+    }
+    buf[start..n].reverse();
+    out.extend_from_slice(&buf[..n]);
+}
+
 /// Appends one line to the fallback log used when no run log is open (MODE 0 failed before
 /// the log could be opened, MODE 1 before MODE 0): `$FUZZYMOOR_LOG_DIR/fuzzymoor-fallback.log`,
 /// else `fuzzymoor-fallback.log` in the working directory. Failures are ignored (there is
@@ -394,7 +496,9 @@ pub fn fallback_line(time: f64, level: &str, message: std::fmt::Arguments<'_>) -
         .ok()?;
     let mut line = Vec::with_capacity(256);
     write_stamp(&mut line).ok()?;
-    writeln!(line, " t={time} {level} {message}").ok()?;
+    #[allow(clippy::cast_possible_truncation)]
+    let t = time as f32;
+    writeln!(line, " t={t} {level} {message}").ok()?;
     f.write_all(&line).ok()?;
     Some(path)
 }
@@ -406,7 +510,32 @@ pub const FALLBACK_FILE_NAME: &str = "fuzzymoor-fallback.log";
 
 #[cfg(test)]
 mod tests {
-    use super::civil_utc;
+    use super::{civil_utc, push_sci};
+
+    fn sci(x: f64) -> String {
+        let mut v = Vec::new();
+        push_sci(&mut v, x);
+        String::from_utf8(v).unwrap()
+    }
+
+    #[test]
+    fn scientific_formatting_has_seven_significant_digits() {
+        assert_eq!(sci(0.0), "0");
+        assert_eq!(sci(1.0), "1.000000e0");
+        assert_eq!(sci(-123456.75), "-1.234568e5");
+        assert_eq!(sci(9.9999996), "1.000000e1");
+        assert_eq!(sci(0.001), "1.000000e-3");
+        assert_eq!(sci(f64::NAN), "NaN");
+        assert_eq!(sci(f64::NEG_INFINITY), "-inf");
+        let mut x = 1.234_567_891e-12;
+        while x < 1e30 {
+            for v in [x, -x * 0.77, x * 9.999_999_4] {
+                let back: f64 = sci(v).parse().unwrap();
+                assert!(((back - v) / v).abs() <= 5.000_001e-7, "{v} -> {}", sci(v));
+            }
+            x *= 3.7;
+        }
+    }
 
     #[test]
     fn civil_dates() {

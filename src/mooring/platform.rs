@@ -17,7 +17,7 @@ use super::config::DeviationKind;
 use super::config::{Config, MAX_LEGS, PlatformConfig};
 use super::controller::{CoefficientController, fuzzy_inputs, map_level};
 use super::error::PluginError;
-use super::math::{BodyState, Mat6, Real, Vec3, skew};
+use super::math::{BodyState, Mat3, Mat6, Real, Vec3, rotation, skew};
 
 /// The three monitored quantities, each with its own alarm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -134,6 +134,8 @@ pub struct PlatformState {
     pub release_time: Real,
     /// Balance pose X, Y, Z, RX, RY, RZ (FRA; m, rad).
     pub balance: [Real; 6],
+    /// Rotation matrix of the balance pose's angles (kept with `balance`).
+    pub balance_rotation: Mat3,
     /// Time this state belongs to (s).
     pub time: Real,
     /// Alarm level per [`Quantity`].
@@ -264,6 +266,7 @@ impl Platform {
             attached: true,
             attach_time: time,
             release_time: Real::NEG_INFINITY,
+            balance_rotation: rotation(balance[3], balance[4], balance[5]),
             balance,
             time,
             alarms: [AlarmLevel::Normal; 3],
@@ -310,10 +313,21 @@ impl Platform {
                 *b += alpha * (p - *b);
             }
         }
+        if output.balance != input.balance {
+            let b = &output.balance;
+            output.balance_rotation = rotation(b[3], b[4], b[5]);
+        }
         output.time = time;
 
-        let cog = [body.cog.x, body.cog.y, body.cog.z];
-        let bal = BodyState::new(&output.balance, &[0.0; 6], &cog);
+        let b = &output.balance;
+        let bal = BodyState {
+            position: Vec3::new(b[0], b[1], b[2]),
+            angles: Vec3::new(b[3], b[4], b[5]),
+            linvel: Vec3::zeros(),
+            angvel: Vec3::zeros(),
+            cog: body.cog,
+            rotation: output.balance_rotation,
+        };
         let (dev, vel) = if ctrl_cfg.deviation == DeviationKind::Rotation {
             (body.angles - bal.angles, body.angvel)
         } else {
@@ -533,6 +547,87 @@ mod tests {
             r3.wrench.iter().all(|x| x.abs() < 1e-6),
             "re-grips at the current pose"
         );
+    }
+
+    fn with(extra: &str, pl_extra: &str) -> (Config, Platform, PlatformState) {
+        let text = format!(
+            r##"{{{extra}"platforms":[{{"name":"#1","pad_centre":[10,25,3],"pad_normal":[0,1,0],"friction":{{"force":0}}{pl_extra}}}]}}"##
+        );
+        let c = LoadedConfig::parse(&text, Path::new("t.json"), ConfigSource::Explicit)
+            .unwrap()
+            .config;
+        let body = BodyState::new(&[0.0; 6], &[0.0; 6], &[0.0, 0.0, 5.0]);
+        let (p, s) = Platform::new(&c.platforms[0], &body, 0.0);
+        (c, p, s)
+    }
+
+    fn sway(y: f64) -> BodyState {
+        BodyState::new(&[0.0, y, 0.0, 0.0, 0.0, 0.0], &[0.0; 6], &[0.0, 0.0, 5.0])
+    }
+
+    #[test]
+    fn ramp_scales_the_force_as_half_cosine() {
+        let (c, p, s) = with("\"ramp_time\":10,", "");
+        let (_, full) = eval(&c, &p, &s, &sway(-0.1), 20.0);
+        let (_, half) = eval(&c, &p, &s, &sway(-0.1), 5.0);
+        let (_, zero) = eval(&c, &p, &s, &sway(-0.1), 0.0);
+        assert!((half.ramp - 0.5).abs() < 1e-12 && zero.ramp == 0.0 && full.ramp == 1.0);
+        assert!((half.wrench[1] - 0.5 * full.wrench[1]).abs() < 1e-9 * full.wrench[1].abs());
+        assert_eq!(zero.wrench[1], 0.0);
+    }
+
+    #[test]
+    fn balance_tracking_relaxes_the_restoring_force() {
+        let (c, p, s) = with("\"ramp_time\":0,\"balance\":{\"time_constant\":10},", "");
+        let (s1, r1) = eval(&c, &p, &s, &sway(-0.1), 1e-9);
+        let mut st = s1;
+        let mut last = r1.wrench[1];
+        assert!(last > 0.0);
+        for n in 1..=50 {
+            let (next, r) = eval(&c, &p, &st, &sway(-0.1), f64::from(n));
+            assert!(r.wrench[1] < last, "force decays as the balance follows");
+            last = r.wrench[1];
+            st = next;
+        }
+        // After 5 time constants the balance has moved 1 − e^-5 of the way.
+        assert!(
+            (st.balance[1] + 0.1 * (1.0 - (-5.0f64).exp())).abs() < 1e-6,
+            "{:?}",
+            st.balance
+        );
+    }
+
+    #[test]
+    fn leg_force_saturates_and_alarms() {
+        let (c, p, s) = with("\"ramp_time\":0,", ",\"leg_capacity\":1000");
+        let (st, r) = eval(&c, &p, &s, &sway(-0.1), 1.0);
+        assert!(r.leg_forces[..6].iter().all(|f| f.abs() <= 1000.0 + 1e-9));
+        assert!(
+            r.leg_forces[..6]
+                .iter()
+                .any(|f| (f.abs() - 1000.0).abs() < 1e-9)
+        );
+        assert!(r.utilisation[Quantity::LegForce as usize] > 1.0);
+        assert_eq!(st.alarms[Quantity::LegForce as usize], AlarmLevel::Limit);
+        assert!(st.attached, "saturation alone does not release the pad");
+        assert_eq!(AlarmLevel::of(0.75, 0.7, 0.9), AlarmLevel::Warning);
+        assert_eq!(AlarmLevel::of(0.95, 0.7, 0.9), AlarmLevel::Critical);
+    }
+
+    #[test]
+    fn holding_capacity_releases_the_pad() {
+        // 50 kN suction: the restoring pull at 0.3 m of sway (≈ 5.02·37.5 kN/m·0.3 m ≈ 56 kN)
+        // exceeds it.
+        let (c, p, s) = with("\"ramp_time\":0,", ",\"pad\":{\"normal_capacity\":5e4}");
+        let (st, r) = eval(&c, &p, &s, &sway(-0.3), 1.0);
+        assert_eq!(
+            r.released_by,
+            Some(Quantity::Holding),
+            "{:?}",
+            r.utilisation
+        );
+        assert!(!st.attached && r.wrench.iter().all(|x| *x == 0.0));
+        assert_eq!(st.releases, 1);
     }
 
     #[test]

@@ -50,6 +50,11 @@ pub fn serial() -> MutexGuard<'static, ()> {
         .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
+/// The folder of the loaded copy of the cdylib (the plugin's "beside the library").
+pub fn loaded_library_dir() -> PathBuf {
+    std::env::temp_dir().join(format!("fuzzymoor-lib-{}", std::process::id()))
+}
+
 /// dlopen's the real artifact once and resolves `USER_FORCE`.
 pub fn user_force() -> UserForceFn {
     LIB.get_or_init(|| {
@@ -66,11 +71,8 @@ pub fn user_force() -> UserForceFn {
             "cdylib not found at {} (cargo test builds it)",
             built.display()
         );
-        let path = std::env::temp_dir().join(format!(
-            "fuzzymoor-lib-{}-{}",
-            std::process::id(),
-            built.file_name().unwrap().to_string_lossy()
-        ));
+        let path = loaded_library_dir().join(built.file_name().unwrap());
+        std::fs::create_dir_all(loaded_library_dir()).unwrap();
         std::fs::copy(&built, &path).expect("copy the cdylib");
         let c = CString::new(path.to_str().unwrap()).unwrap();
         // SAFETY: loading our own library; RTLD_NOW resolves everything up front.

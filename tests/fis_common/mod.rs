@@ -31,7 +31,10 @@ pub fn shared_dir() -> Option<PathBuf> {
 /// Every `.fis` in `fis-corpus/` and `fis-corpus/synthetic/`, sorted.
 pub fn corpus_files(shared: &Path) -> Vec<PathBuf> {
     let mut v = Vec::new();
-    for d in [shared.join("fis-corpus"), shared.join("fis-corpus/synthetic")] {
+    for d in [
+        shared.join("fis-corpus"),
+        shared.join("fis-corpus/synthetic"),
+    ] {
         for e in std::fs::read_dir(&d).unwrap_or_else(|e| panic!("{}: {e}", d.display())) {
             let p = e.unwrap().path();
             if p.extension().is_some_and(|x| x == "fis") {
@@ -74,7 +77,11 @@ pub fn read_ref(path: &Path, n_in: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     let header = lines.next().expect("header");
-    assert!(header.starts_with("in1"), "{}: header {header}", path.display());
+    assert!(
+        header.starts_with("in1"),
+        "{}: header {header}",
+        path.display()
+    );
     lines
         .map(|l| {
             let v: Vec<f64> = l

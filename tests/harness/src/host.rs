@@ -309,6 +309,9 @@ pub struct PluginHost {
     pub env: Vec<(String, String)>,
     /// Keep a [`CallRecord`] of every call (tests; off by default).
     pub record_calls: bool,
+    /// Enforce AQWA's order (default true). Tests switch it off to send repeated or out-of-order
+    /// STAGE 2 calls, which a plugin must treat as tentative (code-design.md §7 practice 5).
+    pub strict_sequence: bool,
     calls: Vec<CallRecord>,
     counts: CallCounts,
     cog: [f32; 3],
@@ -345,6 +348,7 @@ impl PluginHost {
             r_control: [0.0; CONTROL_LEN],
             env: Vec::new(),
             record_calls: false,
+            strict_sequence: true,
             calls: Vec::new(),
             counts: CallCounts::default(),
             cog: [0.0; 3],
@@ -537,6 +541,13 @@ impl PluginHost {
             ));
         }
         match stage {
+            1 | 2 if !self.strict_sequence => {
+                if stage == 1 {
+                    self.counts.stage1 += 1;
+                } else {
+                    self.counts.stage2 += 1;
+                }
+            }
             1 => {
                 if let Some(t) = self.expect_stage2_at {
                     return Err(HostError::Sequence(format!(
@@ -652,15 +663,24 @@ pub fn plugin_file_name() -> String {
 
 /// Makes sure our plugin is built and current, and returns its path.
 ///
-/// Mechanism: runs `$CARGO build --lib -p fuzzymoor [--release] --message-format=json-render-diagnostics`
-/// in the workspace root (`$CARGO` is set when the harness runs under cargo; otherwise `cargo` from
-/// `PATH`), which is a no-op when the library is up to date, and takes the cdylib path from cargo's
-/// `compiler-artifact` message. If cargo cannot be started at all, it falls back to
-/// `target/<profile>/` (or `$CARGO_TARGET_DIR/<profile>/`) and refuses a library older than any file
-/// under the root `src/`.
+/// Mechanism:
+/// 1. `target/<profile>/libuser_force64.so` (or under `$CARGO_TARGET_DIR`) is used as it is when it is
+///    newer than every file under the root `src/` and than the root `Cargo.toml` and `Cargo.lock`
+///    (the state right after any `cargo build` / `cargo test` of the workspace);
+/// 2. otherwise `$CARGO build --lib -p fuzzymoor [--release] --message-format=json-render-diagnostics`
+///    runs in the workspace root (`$CARGO` is set when the harness runs under cargo; otherwise `cargo`
+///    from `PATH`), and the cdylib path is taken from cargo's `compiler-artifact` message;
+/// 3. if cargo cannot be started, a stale or missing library is an error naming the rebuild command.
+///
+/// Step 1 avoids needless rebuilds: a cdylib's file name carries no feature hash, so cargo would
+/// otherwise rebuild it each time the feature set of the build differs (`cargo test` unifies the
+/// dev-dependencies' features, `cargo build -p fuzzymoor` does not).
 pub fn ensure_default_plugin(profile: Profile) -> anyhow::Result<PathBuf> {
     use anyhow::Context;
     let root = workspace_root();
+    if let Ok(lib) = current_plugin(&root, profile) {
+        return Ok(lib);
+    }
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = std::process::Command::new(&cargo);
     cmd.current_dir(&root).args([
@@ -679,7 +699,7 @@ pub fn ensure_default_plugin(profile: Profile) -> anyhow::Result<PathBuf> {
     let out = match cmd.output() {
         Ok(o) => o,
         Err(e) => {
-            return fallback_plugin(&root, profile)
+            return current_plugin(&root, profile)
                 .with_context(|| format!("cannot run {cargo:?}: {e}"));
         }
     };
@@ -724,7 +744,8 @@ fn newest_mtime(dir: &Path) -> Option<std::time::SystemTime> {
     newest
 }
 
-fn fallback_plugin(root: &Path, profile: Profile) -> anyhow::Result<PathBuf> {
+/// The already built plugin of `profile`, if it is newer than every source it is built from.
+fn current_plugin(root: &Path, profile: Profile) -> anyhow::Result<PathBuf> {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
@@ -737,7 +758,18 @@ fn fallback_plugin(root: &Path, profile: Profile) -> anyhow::Result<PathBuf> {
                 lib.display()
             )
         })?;
-    if newest_mtime(&root.join("src")).is_some_and(|src| src > built) {
+    let manifests = ["Cargo.toml", "Cargo.lock"]
+        .iter()
+        .filter_map(|f| {
+            std::fs::metadata(root.join(f))
+                .and_then(|m| m.modified())
+                .ok()
+        })
+        .max();
+    if newest_mtime(&root.join("src"))
+        .max(manifests)
+        .is_some_and(|src| src > built)
+    {
         anyhow::bail!(
             "{} is older than the sources in {}; rebuild with `cargo build --lib -p fuzzymoor`",
             lib.display(),

@@ -346,9 +346,16 @@ pub struct Fender {
     pub spec: FenderSpec,
     r_body: Vector3<f64>,
     curve: Pchip,
+    /// Static absorbed energy E(δ) = ∫₀^δ R dδ (J) at δ/H = 0, 0.1 %, 0.2 %, … (see [`ENERGY_STEP`]).
+    energy: Vec<f64>,
     /// FRA y of the uncompressed face (m).
     pub face_y: f64,
 }
+
+/// Step of the fender energy table in δ/H (0.1 %); the table spans 0–80 % and continues linearly.
+pub const ENERGY_STEP: f64 = 0.001;
+/// Rated deflection of a cell fender, δ/H (hydro-model.md §3.3: rated at 52.5 %).
+pub const RATED_DEFLECTION: f64 = 0.525;
 
 /// What one fender does at one instant.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -357,6 +364,8 @@ pub struct FenderState {
     pub deflection: f64,
     /// Normal reaction (N), ≥ 0.
     pub reaction: f64,
+    /// Static absorbed energy at this deflection (J): ∫₀^δ R_static dδ.
+    pub energy: f64,
 }
 
 impl Fender {
@@ -376,12 +385,52 @@ impl Fender {
         let (x, y): (Vec<f64>, Vec<f64>) = spec.curve.iter().map(|p| (p[0], p[1])).unzip();
         let curve = Pchip::new(x, y)
             .map_err(|e| MooringError(format!("fender {:?}: {}", spec.name, e.0)))?;
-        Ok(Self {
+        let mut f = Self {
             spec: spec.clone(),
             r_body: Vector3::from(spec.contact) - cog_def,
             curve,
+            energy: Vec::new(),
             face_y: face_y.or(spec.face_y).unwrap_or(spec.contact[1]),
-        })
+        };
+        // Trapezoid on the 0.1 % grid with 8 sub-intervals per cell (the curve is C¹).
+        let n = (0.8 / ENERGY_STEP).round() as usize;
+        let dd = ENERGY_STEP * spec.height;
+        let mut e = vec![0.0; n + 1];
+        for k in 0..n {
+            let mut cell = 0.0;
+            for j in 0..8 {
+                let (a, b) = (
+                    (k as f64 + j as f64 / 8.0) * dd,
+                    (k as f64 + (j + 1) as f64 / 8.0) * dd,
+                );
+                cell += 0.5 * (f.reaction_at(a) + f.reaction_at(b)) * (b - a);
+            }
+            e[k + 1] = e[k] + cell;
+        }
+        f.energy = e;
+        Ok(f)
+    }
+
+    /// Static absorbed energy (J) at deflection δ (m); linear between table points, and beyond the
+    /// table `E(end) + R(δ)·(δ − δ_end)`.
+    pub fn energy_at(&self, deflection: f64) -> f64 {
+        if deflection <= 0.0 {
+            return 0.0;
+        }
+        let x = deflection / (ENERGY_STEP * self.spec.height);
+        let n = self.energy.len() - 1;
+        if x >= n as f64 {
+            let end = n as f64 * ENERGY_STEP * self.spec.height;
+            return self.energy[n] + self.reaction_at(deflection) * (deflection - end);
+        }
+        let k = x.floor() as usize;
+        let w = x - k as f64;
+        self.energy[k] * (1.0 - w) + self.energy[k + 1] * w
+    }
+
+    /// Rated energy E_r (J): the absorbed energy at the rated deflection (52.5 % of H).
+    pub fn rated_energy(&self) -> f64 {
+        self.energy_at(RATED_DEFLECTION * self.spec.height)
     }
 
     /// Static reaction (N) at deflection δ (m): R_r·f(100 δ/H); 0 for δ ≤ 0.
@@ -412,6 +461,7 @@ impl Fender {
             FenderState {
                 deflection: delta,
                 reaction: r,
+                energy: self.energy_at(delta),
             },
         )
     }
@@ -805,6 +855,37 @@ mod tests {
         assert!((s.reaction - 2.0e6).abs() < 1e-3);
         assert!((w[1] + 2.0e6).abs() < 1e-3);
         assert!(w[0] < 0.0 && (w[0] + 0.15 * 2.0e6).abs() < 0.15 * 2.0e6 * 1e-4);
+        // Energy: E(δ) at 10 % of H by fine Simpson quadrature of the reaction curve.
+        let (a, b, n) = (0.0, 0.25, 2000);
+        let h = (b - a) / n as f64;
+        let simpson: f64 = (0..=n)
+            .map(|i| {
+                let wgt = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                wgt * f.reaction_at(a + i as f64 * h)
+            })
+            .sum::<f64>()
+            * h
+            / 3.0;
+        assert!(
+            (s.energy - simpson).abs() < 1e-4 * simpson,
+            "{} vs {simpson}",
+            s.energy
+        );
+        // hydro-model.md §3.3: E_r ≈ R_r·H·(0.525 − 0.1) = 1.06 m × R_r for a cell fender (and
+        // 4–5.5 MJ for an SUC2500H); this curve gives 1.03 m × 4 MN = 4.1 MJ.
+        let er = f.rated_energy();
+        assert!(
+            (er / 4.0e6 - 2.5 * 0.425).abs() < 0.1,
+            "E_r/R_r = {}",
+            er / 4.0e6
+        );
+        assert!(er > 4.0e6 && er < 5.5e6, "E_r = {er}");
     }
 
     #[test]

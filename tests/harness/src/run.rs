@@ -9,7 +9,7 @@ use nalgebra::{Vector3, Vector6};
 
 use crate::case::{Case, Mode, SeaState};
 use crate::host::{PluginHost, Profile, ensure_default_plugin};
-use crate::hydro::{HydroDb, ShipModel};
+use crate::hydro::{HydroDb, RetardationKernel, ShipModel};
 use crate::moorings::{Kinematics, MooringSystem, WeakRestraint};
 use crate::report::{self, ModeRecord, SeaStateSummary, plugin_log};
 use crate::solver::{ExternalForce, SimConfig, Simulation, StepRecord};
@@ -52,11 +52,31 @@ impl Model {
 
     /// Rigid-body + A∞ inertia of surge, sway, yaw (kg, kg, kg·m²).
     pub fn horizontal_inertia(&self) -> [f64; 3] {
-        let ainf = self
-            .db
+        let m = self.ship.mass_matrix + self.infinite_added_mass();
+        [m[(0, 0)], m[(1, 1)], m[(5, 5)]]
+    }
+
+    /// A∞ as the solver uses it (the database's, else Ogilvie's).
+    fn infinite_added_mass(&self) -> nalgebra::Matrix6<f64> {
+        self.db
             .added_mass_inf
-            .unwrap_or_else(|| self.db.added_mass_infinite());
-        let m = self.ship.mass_matrix + ainf;
+            .unwrap_or_else(|| self.db.added_mass_infinite())
+    }
+
+    /// Surge, sway and yaw inertia (kg, kg, kg·m²) the time-domain model shows at angular frequency
+    /// `omega` (rad/s): M + A∞ − (1/ω)∫₀^L K(t) sin(ωt) dt with the solver's own retardation kernel
+    /// (Δt `dt`, length `kernel_length`), i.e. the added mass the Cummins model reproduces there
+    /// (Ogilvie's relation). Below the database's lowest frequency (0.12 rad/s for the default) this
+    /// differs a lot from A∞: in 15 m of water the low-frequency sway added mass is ~2× A∞.
+    pub fn horizontal_inertia_at(&self, omega: f64, dt: f64, kernel_length: f64) -> [f64; 3] {
+        let k = RetardationKernel::from_db(&self.db, dt, kernel_length);
+        let n = k.samples.len();
+        let mut integral = nalgebra::Matrix6::zeros();
+        for (i, s) in k.samples.iter().enumerate() {
+            let w = if i == 0 || i == n - 1 { 0.5 } else { 1.0 };
+            integral += s * (w * (omega * i as f64 * dt).sin() * dt);
+        }
+        let m = self.ship.mass_matrix + self.infinite_added_mass() - integral / omega;
         [m[(0, 0)], m[(1, 1)], m[(5, 5)]]
     }
 }
@@ -156,9 +176,10 @@ pub fn run_mode(
         )?;
     }
     if mode == Mode::Free {
+        let omega = 2.0 * std::f64::consts::PI / case.moorings.restraint.period;
         moor.restraint = Some(WeakRestraint::new(
             &case.moorings.restraint,
-            model.horizontal_inertia(),
+            model.horizontal_inertia_at(omega, case.dt, case.kernel_length),
             origin,
         )?);
     }
@@ -174,11 +195,19 @@ pub fn run_mode(
             .iter()
             .map(|f| (f.spec.name.clone(), f.spec.rated_reaction))
             .collect(),
+        fender_rated_energy: moor.fenders.iter().map(|f| f.rated_energy()).collect(),
         ..Default::default()
     };
     let manifold = Vector3::from(case.manifold);
     let r_man = manifold - cog;
     let diag = moor.clone();
+    // Hull points for the quay clearance: port side of the parallel mid-body (|x| ≤ 104 m,
+    // data/lng_h15/README.md) at the waterline and at the deck edge (z = D − T = 15 m, seed Table 1).
+    let hull: Vec<Vector3<f64>> = [-104.0, -52.0, 0.0, 52.0, 104.0]
+        .iter()
+        .flat_map(|&x| [0.0, 15.0].map(|z| Vector3::new(x, 25.0, z) - cog))
+        .collect();
+    let quay_y = case.moorings.quay_y;
     let has_moor = !diag.lines.is_empty() || !diag.fenders.is_empty();
     let mut observer = |s: &StepRecord| {
         let p = s.position - origin;
@@ -193,11 +222,18 @@ pub fn run_mode(
         let pm = k.point(&r_man).0 - manifold;
         rec.manifold.push([pm.x, pm.y, pm.z]);
         rec.wave.push(s.wave_elevation);
+        let gap = hull
+            .iter()
+            .map(|r| quay_y - k.point(r).0.y)
+            .fold(f64::INFINITY, f64::min);
+        rec.quay_gap.push(gap);
         if has_moor {
             let st = diag.state(&s.position, &s.velocity);
             rec.tensions.push(st.tensions);
             rec.reactions
                 .push(st.fenders.iter().map(|f| f.reaction).collect());
+            rec.energies
+                .push(st.fenders.iter().map(|f| f.energy).collect());
         }
         if s.step % 200 == 199 {
             tick(200);
@@ -225,20 +261,20 @@ pub fn run_mode(
         rec.plugin_calls = host.counts().total();
         // Collect the plugin's log while `host` still holds the session lock (no other run can
         // start a newer log in this process meanwhile).
+        let (dir, prefix) = plugin_log::log_location(&config)?;
         if let Some(out) = out {
-            let (dir, prefix) = plugin_log::log_location(&config)?;
-            let moved =
-                plugin_log::collect(&dir, &prefix, out, &format!("{}_{}", sea.file_stem(), mode))?;
-            if let Some(csv) = moved.iter().find(|p| {
-                p.extension().is_some_and(|e| e == "csv")
-                    && !p.to_string_lossy().ends_with(".diag.csv")
-            }) {
-                rec.platforms = plugin_log::summarise(csv)?;
+            let stem = format!("{}_{}", sea.file_stem(), mode);
+            let moved = plugin_log::collect(&dir, &prefix, out, &stem)?;
+            let step_csv = out.join(format!("{stem}_plugin.csv"));
+            if moved.contains(&step_csv) {
+                rec.platforms = plugin_log::summarise(&step_csv)?;
             }
             rec.plugin_files = moved
                 .iter()
                 .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
                 .collect();
+        } else {
+            plugin_log::discard(&dir, &prefix);
         }
         drop(host);
     } else {
@@ -345,4 +381,34 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> anyhow::Result<CaseResult> {
         records,
         table,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plugin_configs_per_mode() {
+        let mut case = Case::default_case();
+        let (active, ic) = plugin_config(&case, Mode::Active).unwrap();
+        assert!(active.ends_with("fis/lng_berth.json"));
+        assert_eq!(ic, [0; 100]);
+        let (passive, ic) = plugin_config(&case, Mode::Passive).unwrap();
+        assert!(passive.ends_with("fis/lng_berth_passive.json"));
+        assert_eq!(ic[0], 0);
+        // Without a passive configuration: the active one in constant mode (I_CONTROL(1) = 2).
+        case.plugin.passive_config = Some(PathBuf::from("fis/does_not_exist.json"));
+        let (p, ic) = plugin_config(&case, Mode::Passive).unwrap();
+        assert_eq!((p, ic[0]), (active.clone(), 2));
+        // A user's own I_CONTROL(1) is kept.
+        case.plugin.i_control = vec![1, 5];
+        let (_, ic) = plugin_config(&case, Mode::Passive).unwrap();
+        assert_eq!(&ic[..3], &[1, 5, 0]);
+        case.plugin.active_config = Some(PathBuf::from("fis/nope.json"));
+        let e = plugin_config(&case, Mode::Active).unwrap_err().to_string();
+        assert!(
+            e.contains("fis/nope.json") && e.contains("does not exist"),
+            "{e}"
+        );
+    }
 }

@@ -43,7 +43,8 @@ void USER_FORCE(const int32_t *mode, const int32_t *ic, const float *rc, const i
 fn compile(tag: &str, defines: &[&str]) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("host_abi");
     std::fs::create_dir_all(&dir).unwrap();
-    let src = dir.join("mock_user_force.c");
+    // One source file per variant: tests compile in parallel.
+    let src = dir.join(format!("mock_user_force_{tag}.c"));
     std::fs::write(&src, MOCK_C).unwrap();
     let lib = dir.join(format!("libmock_{tag}.so"));
     let mut cmd = Command::new("cc");

@@ -215,5 +215,65 @@ fn passive_and_active_differ_and_use_their_configs() {
     let sway =
         |r: &aqwa_harness::report::ModeRecord| r.motion.iter().map(|x| x[1]).collect::<Vec<_>>();
     assert_ne!(sway(&p), sway(&a));
-    let _ = Vector6::<f64>::zeros();
+}
+
+/// STAGE 2 is a prediction: repeating it, or sending a different STAGE 2 first, must not change the
+/// plugin's answer nor its later behaviour (state commits only on a new STAGE 1 TIME).
+#[test]
+fn repeated_and_out_of_order_stage2_calls_are_idempotent() {
+    let case = Case::default_case();
+    let config = case.resolve(case.plugin.active_config.as_ref().unwrap());
+    let cog = model().ship.cog;
+    let mut p0 = Vector6::zeros();
+    p0.fixed_rows_mut::<3>(0).copy_from(&cog);
+    // A sway/roll oscillation, its velocity, and a predicted state 0.1 s ahead.
+    let state = |t: f64| {
+        let mut p = p0;
+        p[1] += 0.3 * (0.5 * t).sin();
+        p[3] += 0.01 * (0.4 * t).sin();
+        let mut v = Vector6::zeros();
+        v[1] = 0.15 * (0.5 * t).cos();
+        v[3] = 0.004 * (0.4 * t).cos();
+        (p, v)
+    };
+    let run = |extra: bool| -> Vec<Vector6<f64>> {
+        let mut host = PluginHost::open(plugin()).unwrap();
+        host.env
+            .push(("FUZZYMOOR_CONFIG".into(), config.display().to_string()));
+        host.strict_sequence = false;
+        let (x0, v0) = state(0.0);
+        host.start_raw(0.0, 0.1, &x0, &v0, &cog).unwrap();
+        let mut forces = Vec::new();
+        for n in 0..300 {
+            let t = n as f64 * 0.1;
+            let (x, v) = state(t);
+            let (xp, vp) = state(t + 0.1);
+            forces.push(host.step_raw(t, 1, &x, &v).unwrap().force);
+            if extra {
+                // A wild STAGE 2 first, then the real one twice.
+                let mut wild = xp;
+                wild[1] += 0.5;
+                host.step_raw(t, 2, &wild, &(vp * 3.0)).unwrap();
+                let a = host.step_raw(t, 2, &xp, &vp).unwrap().force;
+                let b = host.step_raw(t, 2, &xp, &vp).unwrap().force;
+                assert_eq!(a, b, "repeated STAGE 2 at t = {t}");
+                forces.push(a);
+            } else {
+                forces.push(host.step_raw(t, 2, &xp, &vp).unwrap().force);
+            }
+        }
+        host.finish_raw(29.9, &x0, &v0).unwrap();
+        let (dir, prefix) = plugin_log::log_location(&config).unwrap();
+        assert!(
+            plugin_log::discard(&dir, &prefix) >= 1,
+            "the plugin logged the run"
+        );
+        forces
+    };
+    let (plain, extra) = (run(false), run(true));
+    assert!(plain.iter().any(|f| f[1].abs() > 1e3), "the platforms push");
+    assert_eq!(
+        plain, extra,
+        "extra STAGE 2 calls changed the plugin's forces"
+    );
 }

@@ -42,6 +42,9 @@ pub struct ModeRecord {
     pub manifold: Vec<[f64; 3]>,
     /// Wave elevation at the COG (m), when the solver provides it.
     pub wave: Vec<f64>,
+    /// Smallest distance (m) from the port side of the parallel mid-body to the quay front per step;
+    /// negative = the hull is past the quay line (contact; only fenders model contact forces).
+    pub quay_gap: Vec<f64>,
     /// Line names, MBLs (N), and tensions per step (N).
     pub lines: Vec<(String, f64)>,
     /// Tension per step per line (N).
@@ -50,6 +53,10 @@ pub struct ModeRecord {
     pub fenders: Vec<(String, f64)>,
     /// Reaction per step per fender (N).
     pub reactions: Vec<Vec<f64>>,
+    /// Rated energy per fender (J), in [`ModeRecord::fenders`] order.
+    pub fender_rated_energy: Vec<f64>,
+    /// Static absorbed energy per step per fender (J).
+    pub energies: Vec<Vec<f64>>,
     /// Platforms, from the plugin's step log.
     pub platforms: Vec<PlatformSummary>,
     /// Files of the plugin's log that were moved into the output folder.
@@ -155,10 +162,25 @@ pub struct MooringSummary {
     pub lines: BTreeMap<String, (f64, f64)>,
     /// Highest % MBL over all lines.
     pub max_line_percent_mbl: f64,
-    /// Per fender: max reaction (N) and % rated reaction.
-    pub fenders: BTreeMap<String, (f64, f64)>,
+    /// Per fender extremes.
+    pub fenders: BTreeMap<String, FenderSummary>,
     /// Highest % rated reaction over all fenders.
     pub max_fender_percent_rated: f64,
+    /// Highest % rated energy over all fenders.
+    pub max_fender_percent_rated_energy: f64,
+}
+
+/// Extremes of one fender.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FenderSummary {
+    /// Max reaction (N).
+    pub max_reaction: f64,
+    /// Max reaction in % of the rated reaction R_r.
+    pub percent_rated_reaction: f64,
+    /// Max static absorbed energy (J).
+    pub max_energy: f64,
+    /// Max energy in % of the rated energy E_r (energy at 52.5 % deflection).
+    pub percent_rated_energy: f64,
 }
 
 fn mooring_summary(r: &ModeRecord, from: usize) -> MooringSummary {
@@ -173,20 +195,34 @@ fn mooring_summary(r: &ModeRecord, from: usize) -> MooringSummary {
         lines.insert(name.clone(), (t, 100.0 * t / mbl));
     }
     let mut fenders = BTreeMap::new();
-    let mut max_f = 0.0f64;
+    let (mut max_f, mut max_e) = (0.0f64, 0.0f64);
     for (i, (name, rated)) in r.fenders.iter().enumerate() {
-        let t = r.reactions[from..]
-            .iter()
-            .map(|row| row[i])
-            .fold(0.0, f64::max);
+        let col = |rows: &[Vec<f64>]| rows[from..].iter().map(|row| row[i]).fold(0.0, f64::max);
+        let t = col(&r.reactions);
+        let e = if r.energies.is_empty() {
+            0.0
+        } else {
+            col(&r.energies)
+        };
+        let er = r.fender_rated_energy.get(i).copied().unwrap_or(f64::NAN);
         max_f = max_f.max(100.0 * t / rated);
-        fenders.insert(name.clone(), (t, 100.0 * t / rated));
+        max_e = max_e.max(100.0 * e / er);
+        fenders.insert(
+            name.clone(),
+            FenderSummary {
+                max_reaction: t,
+                percent_rated_reaction: 100.0 * t / rated,
+                max_energy: e,
+                percent_rated_energy: 100.0 * e / er,
+            },
+        );
     }
     MooringSummary {
         lines,
         max_line_percent_mbl: max_line,
         fenders,
         max_fender_percent_rated: max_f,
+        max_fender_percent_rated_energy: max_e,
     }
 }
 
@@ -213,10 +249,21 @@ pub struct SeaStateSummary {
     pub pianc: BTreeMap<String, BTreeMap<&'static str, Criterion>>,
     /// Per mode (modes with lines or fenders), line %MBL and fender %rated reaction.
     pub moorings: BTreeMap<String, MooringSummary>,
+    /// Per mode, clearance between the hull and the quay front.
+    pub quay: BTreeMap<String, QuaySummary>,
     /// Per mode (plugin modes), platform stroke/force/alarms from the plugin's step log.
     pub platforms: BTreeMap<String, Vec<PlatformSummary>>,
     /// Per mode: steps, wall seconds (hydrodynamics, external forces), USER_FORCE calls.
     pub run: BTreeMap<String, RunSummary>,
+}
+
+/// Clearance between the hull and the quay front over a record.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct QuaySummary {
+    /// Smallest gap (m); negative = the hull crossed the quay line.
+    pub min_gap: f64,
+    /// Time with a gap ≤ 0 (s).
+    pub contact_time: f64,
 }
 
 /// Run bookkeeping of one mode.
@@ -253,6 +300,7 @@ pub fn summarise(
         manifold: BTreeMap::new(),
         pianc: BTreeMap::new(),
         moorings: BTreeMap::new(),
+        quay: BTreeMap::new(),
         platforms: BTreeMap::new(),
         run: BTreeMap::new(),
     };
@@ -279,6 +327,16 @@ pub fn summarise(
         s.pianc.insert(name.clone(), pianc(r, from, dt, limits));
         if !r.lines.is_empty() || !r.fenders.is_empty() {
             s.moorings.insert(name.clone(), mooring_summary(r, from));
+        }
+        if r.quay_gap.len() > from {
+            let g = &r.quay_gap[from..];
+            s.quay.insert(
+                name.clone(),
+                QuaySummary {
+                    min_gap: g.iter().copied().fold(f64::INFINITY, f64::min),
+                    contact_time: g.iter().filter(|v| **v <= 0.0).count() as f64 * dt,
+                },
+            );
         }
         if !r.platforms.is_empty() {
             s.platforms.insert(name.clone(), r.platforms.clone());
@@ -421,22 +479,38 @@ pub fn table(seas: &[SeaStateSummary]) -> String {
         for (mode, m) in ordered(&sea.moorings) {
             let _ = writeln!(
                 s,
-                "  moorings {mode:<13} max line {:.1} % MBL, max fender {:.1} % rated reaction",
-                m.max_line_percent_mbl, m.max_fender_percent_rated
+                "  moorings {mode:<13} max line {:.1} % MBL, max fender {:.1} % rated reaction, {:.1} % rated energy",
+                m.max_line_percent_mbl,
+                m.max_fender_percent_rated,
+                m.max_fender_percent_rated_energy
+            );
+        }
+        for (mode, q) in ordered(&sea.quay) {
+            let flag = if q.contact_time > 0.0 {
+                "  ** HULL PAST THE QUAY LINE **"
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                s,
+                "  quay {mode:<17} min gap {:.2} m, contact {:.1} s{flag}",
+                q.min_gap, q.contact_time
             );
         }
         for (mode, ps) in ordered(&sea.platforms) {
             for p in ps {
                 let _ = writeln!(
                     s,
-                    "  platform {mode:<13} #{}: max |stroke| {:.3} m, max |leg force| {:.0} kN, max util stroke/force/holding {:.0}/{:.0}/{:.0} %, alarm steps {}",
+                    "  platform {mode:<13} #{}: max |stroke| {:.3} m, max |leg force| {:.0} kN, max util stroke/force/holding {:.0}/{:.0}/{:.0} %, alarm steps {}, pad detached {} of {} steps",
                     p.unit,
                     p.max_abs_stroke,
                     p.max_abs_leg_force / 1e3,
                     100.0 * p.max_util_stroke,
                     100.0 * p.max_util_leg_force,
                     100.0 * p.max_util_holding,
-                    p.alarm_steps
+                    p.alarm_steps,
+                    p.detached_steps,
+                    p.rows
                 );
             }
         }

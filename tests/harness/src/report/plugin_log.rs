@@ -53,13 +53,12 @@ pub fn log_location(config: &Path) -> anyhow::Result<(PathBuf, String)> {
     Ok((base.join(dir), prefix))
 }
 
-/// Moves this process's newest run log from `dir` into `out` as `<stem>_plugin.*`; returns the new
-/// paths (empty when the plugin wrote none).
-pub fn collect(dir: &Path, prefix: &str, out: &Path, stem: &str) -> anyhow::Result<Vec<PathBuf>> {
+/// The files of this process's newest run log in `dir` (`<prefix>-…-p<pid>-<n>.*`, largest `n`).
+fn newest_run(dir: &Path, prefix: &str) -> Vec<PathBuf> {
     let tag = format!("-p{}-", std::process::id());
     let mut best: Option<(u64, String)> = None;
     let Ok(rd) = std::fs::read_dir(dir) else {
-        return Ok(Vec::new());
+        return Vec::new();
     };
     for e in rd.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
@@ -78,14 +77,28 @@ pub fn collect(dir: &Path, prefix: &str, out: &Path, stem: &str) -> anyhow::Resu
         }
     }
     let Some((_, base)) = best else {
-        return Ok(Vec::new());
+        return Vec::new();
     };
+    ["csv", "events.log", "diag.csv"]
+        .iter()
+        .map(|ext| dir.join(format!("{base}.{ext}")))
+        .filter(|p| p.exists())
+        .collect()
+}
+
+/// Moves this process's newest run log from `dir` into `out` as `<stem>_plugin.*`; returns the new
+/// paths (empty when the plugin wrote none). Call it while the host still holds its session.
+pub fn collect(dir: &Path, prefix: &str, out: &Path, stem: &str) -> anyhow::Result<Vec<PathBuf>> {
     let mut moved = Vec::new();
-    for ext in ["csv", "events.log", "diag.csv"] {
-        let from = dir.join(format!("{base}.{ext}"));
-        if !from.exists() {
-            continue;
-        }
+    for from in newest_run(dir, prefix) {
+        let name = from
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let ext = ["diag.csv", "events.log", "csv"]
+            .into_iter()
+            .find(|e| name.ends_with(&format!(".{e}")))
+            .unwrap_or("csv");
         let to = out.join(format!("{stem}_plugin.{ext}"));
         if std::fs::rename(&from, &to).is_err() {
             std::fs::copy(&from, &to).map_err(|e| {
@@ -96,6 +109,16 @@ pub fn collect(dir: &Path, prefix: &str, out: &Path, stem: &str) -> anyhow::Resu
         moved.push(to);
     }
     Ok(moved)
+}
+
+/// Deletes this process's newest run log from `dir` (runs whose outputs are not kept, e.g. tests, so
+/// that they leave nothing beside the configuration). Returns how many files were removed. Call it
+/// while the host still holds its session.
+pub fn discard(dir: &Path, prefix: &str) -> usize {
+    newest_run(dir, prefix)
+        .iter()
+        .filter(|p| std::fs::remove_file(p).is_ok())
+        .count()
 }
 
 /// Summarises the plugin's step CSV per platform unit.

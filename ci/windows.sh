@@ -136,7 +136,8 @@ check exports exports_only_user_force
 # Windows system DLLs a Rust windows-gnu cdylib may import; anything else (libgcc_s_seh-1.dll,
 # libwinpthread-1.dll, libstdc++-6.dll, std-*.dll, a VC runtime ...) would be missing on an
 # analysis machine.
-SYSTEM_DLLS='^(kernel32|ntdll|msvcrt|ucrtbase|advapi32|bcrypt|bcryptprimitives|userenv|ws2_32|shell32|ole32|oleaut32|user32|secur32|crypt32|synchronization|api-ms-win-[a-z0-9-]+)\.dll$'
+SYSTEM_DLLS='kernel32|ntdll|msvcrt|ucrtbase|advapi32|bcrypt|bcryptprimitives|userenv|ws2_32'
+SYSTEM_DLLS="^($SYSTEM_DLLS|shell32|ole32|oleaut32|user32|secur32|crypt32|synchronization|api-ms-win-[a-z0-9-]+)\\.dll\$"
 imports_system_only() {
   local dlls bad
   dlls=$($OBJDUMP -p "$DLL" | sed -n 's/^\s*DLL Name: //p')

@@ -110,24 +110,33 @@ unsafe fn array<'a, T>(p: *const T, n: usize, arg: &'static str) -> Result<&'a [
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
 }
 
+/// Converts `src` to f64 into `dst`, rejecting NaN/Inf. `per` is the number of components per
+/// structure (6 or 3), or 0 for an array that is not per structure (R_CONTROL).
 fn finite_into(
     src: &[f32],
     dst: &mut [f64],
     arg: &'static str,
     per: usize,
 ) -> Result<(), PluginError> {
-    for (i, (d, s)) in dst.iter_mut().zip(src).enumerate() {
-        if !s.is_finite() {
-            return Err(PluginError::NonFiniteInput {
-                arg,
-                component: i % per + 1,
-                structure: i / per + 1,
-                value: *s,
-            });
-        }
+    for (d, s) in dst.iter_mut().zip(src) {
         *d = f64::from(*s);
     }
-    Ok(())
+    // One branch-free pass above, the (rare) error search only when something is not finite.
+    if dst.iter().all(|x| x.is_finite()) {
+        return Ok(());
+    }
+    let i = src.iter().position(|x| !x.is_finite()).unwrap_or(0);
+    let (component, structure) = if per == 0 {
+        (i + 1, 0)
+    } else {
+        (i % per + 1, i / per + 1)
+    };
+    Err(PluginError::NonFiniteInput {
+        arg,
+        component,
+        structure,
+        value: src.get(i).copied().unwrap_or(f32::NAN),
+    })
 }
 
 fn finite_scalar(v: f32, arg: &'static str) -> Result<f64, PluginError> {
@@ -136,8 +145,8 @@ fn finite_scalar(v: f32, arg: &'static str) -> Result<f64, PluginError> {
     } else {
         Err(PluginError::NonFiniteInput {
             arg,
-            component: 1,
-            structure: 1,
+            component: 0,
+            structure: 0,
             value: v,
         })
     }
@@ -207,7 +216,9 @@ fn library_dir() -> Option<PathBuf> {
     None
 }
 
-/// Validates NSTRUC, FORCE and ADDMASS and zeroes the outputs. Returns NSTRUC.
+/// Validates NSTRUC and zeroes every output whose pointer is valid (FORCE and ADDMASS
+/// independently, so a NULL FORCE still gets a zeroed ADDMASS). Returns NSTRUC once NSTRUC,
+/// FORCE and ADDMASS are all valid.
 ///
 /// # Safety
 /// The pointers of `a` must be valid as AQWA documents them when non-NULL.
@@ -221,13 +232,16 @@ unsafe fn zero_outputs(a: &Args) -> Result<usize, PluginError> {
             nstruc: n,
             limit: MAX_STRUCTURES,
         })?;
+    if valid(a.force.cast_const()) {
+        // SAFETY: non-NULL, aligned, and AQWA's FORCE holds 6·N REAL*4.
+        unsafe { std::slice::from_raw_parts_mut(a.force, 6 * nu) }.fill(0.0);
+    }
+    if valid(a.addmass.cast_const()) {
+        // SAFETY: non-NULL, aligned, and AQWA's ADDMASS holds 36·N REAL*4.
+        unsafe { std::slice::from_raw_parts_mut(a.addmass, 36 * nu) }.fill(0.0);
+    }
     need(a.force.cast_const(), "FORCE")?;
     need(a.addmass.cast_const(), "ADDMASS")?;
-    // SAFETY: non-NULL, aligned, and AQWA's FORCE/ADDMASS hold 6·N and 36·N REAL*4.
-    unsafe {
-        std::slice::from_raw_parts_mut(a.force, 6 * nu).fill(0.0);
-        std::slice::from_raw_parts_mut(a.addmass, 36 * nu).fill(0.0);
-    }
     Ok(nu)
 }
 
@@ -241,6 +255,37 @@ fn report(state: &mut State, time: f64, e: &PluginError) {
     let _ = fallback_line(time, "ERROR", format_args!("E{}: {e}", e.code()));
 }
 
+/// The raw arguments of a call for the diagnostic log, as far as they are readable: a NULL
+/// scalar reads as `i32::MIN` / NaN, a NULL array (or an invalid NSTRUC) as an empty slice.
+///
+/// # Safety
+/// The pointers of `a` must be valid as AQWA documents them when non-NULL.
+unsafe fn raw_call<'a>(a: &Args, mode: i32) -> RawCall<'a> {
+    // SAFETY: forwarded contract; `scalar` skips NULL/misaligned pointers.
+    let int = |p: *const i32| unsafe { scalar(p, "") }.unwrap_or(i32::MIN);
+    // SAFETY: as above.
+    let real = |p: *const f32| unsafe { scalar(p, "") }.unwrap_or(f32::NAN);
+    let nstruc = int(a.nstruc);
+    let n = usize::try_from(nstruc)
+        .ok()
+        .filter(|v| (1..=MAX_STRUCTURES).contains(v))
+        .unwrap_or(0);
+    // SAFETY: forwarded contract (`len` is what AQWA documents for NSTRUC); `array` skips
+    // NULL/misaligned pointers.
+    let arr = |p: *const f32, len: usize| unsafe { array(p, len, "") }.unwrap_or(&[]);
+    RawCall {
+        mode,
+        stage: int(a.stage),
+        time: real(a.time),
+        timestep: real(a.timestep),
+        nstruc,
+        errorflag_in: int(a.errorflag.cast_const()),
+        position: arr(a.position, 6 * n),
+        velocity: arr(a.velocity, 6 * n),
+        cog: arr(a.cog, 3 * n),
+    }
+}
+
 /// MODE dispatch. Returns the ERRORFLAG value.
 ///
 /// # Safety
@@ -251,7 +296,20 @@ unsafe fn dispatch(a: &Args) -> i32 {
     // SAFETY: forwarded contract.
     let time_hint = unsafe { scalar(a.time, "TIME") }.map_or(f64::NAN, f64::from);
     // SAFETY: forwarded contract.
-    let r = unsafe { scalar(a.mode, "MODE") }.and_then(|mode| match mode {
+    let r = unsafe { scalar(a.mode, "MODE") }.and_then(|mode| {
+        // Diagnostic mode: every call of a live run (MODE 1, 99, unknown) is logged with its
+        // raw arguments before anything is validated; MODE 0 logs itself into the new run.
+        if mode != 0
+            && let State::Ready(s) = &mut *state
+            && s.plugin.log().diagnostic_enabled()
+        {
+            // SAFETY: forwarded contract.
+            let call = unsafe { raw_call(a, mode) };
+            s.plugin.log_raw_call(&call)?;
+        }
+        Ok(mode)
+    });
+    let r = r.and_then(|mode| match mode {
         // SAFETY: forwarded contract.
         0 => unsafe { mode0(&mut state, a) },
         // SAFETY: forwarded contract.
@@ -295,7 +353,7 @@ unsafe fn mode0(state: &mut State, a: &Args) -> Result<(), PluginError> {
         // SAFETY: forwarded contract.
         let n = unsafe { zero_outputs(a) }?;
         // SAFETY: forwarded contract (every array has the size AQWA documents for NSTRUC = n).
-        let (ic, rc, pos, vel, cog, time, dt) = unsafe {
+        let (ic, rc, pos, vel, cog, time, dt, stage) = unsafe {
             (
                 array(a.i_control, 100, "I_CONTROL")?,
                 array(a.r_control, 100, "R_CONTROL")?,
@@ -304,6 +362,9 @@ unsafe fn mode0(state: &mut State, a: &Args) -> Result<(), PluginError> {
                 array(a.cog, 3 * n, "COG")?,
                 scalar(a.time, "TIME")?,
                 scalar(a.timestep, "TIMESTEP")?,
+                // STAGE is undefined at MODE 0 (read only for the diagnostic log), but a NULL
+                // pointer is still an error: every argument must be valid at MODE 0 and 1.
+                scalar(a.stage, "STAGE")?,
             )
         };
         let time = finite_scalar(time, "TIME")?;
@@ -312,7 +373,7 @@ unsafe fn mode0(state: &mut State, a: &Args) -> Result<(), PluginError> {
             return Err(PluginError::BadTimestep { timestep: dt });
         }
         let mut r_control = [0.0f64; 100];
-        finite_into(rc, &mut r_control, "R_CONTROL", 100)?;
+        finite_into(rc, &mut r_control, "R_CONTROL", 0)?;
         let mut i_control = [0i32; 100];
         i_control.copy_from_slice(ic);
         let mut s_pos = vec![0.0; 6 * n];
@@ -333,8 +394,6 @@ unsafe fn mode0(state: &mut State, a: &Args) -> Result<(), PluginError> {
         let mut plugin = Plugin::init(&input, &ConfigSearch::from_process(library_dir()))?;
         // SAFETY: forwarded contract; ERRORFLAG was checked non-NULL and aligned.
         let errorflag_in = unsafe { scalar(a.errorflag.cast_const(), "ERRORFLAG") }.unwrap_or(0);
-        // SAFETY: forwarded contract; STAGE is undefined at MODE 0, read only for the log.
-        let stage = unsafe { scalar(a.stage, "STAGE") }.unwrap_or(0);
         plugin.log_raw_call(&RawCall {
             mode: 0,
             stage,
@@ -385,6 +444,9 @@ unsafe fn mode1(state: &mut State, a: &Args) -> Result<(), PluginError> {
             got: i32::try_from(n).unwrap_or(i32::MAX),
         });
     }
+    // I_CONTROL and R_CONTROL are read only at MODE 0; a NULL is still an error here.
+    need(a.i_control, "I_CONTROL")?;
+    need(a.r_control, "R_CONTROL")?;
     // SAFETY: forwarded contract.
     let (pos, vel, cog, time_raw, dt_raw, stage_raw) = unsafe {
         (
@@ -409,19 +471,6 @@ unsafe fn mode1(state: &mut State, a: &Args) -> Result<(), PluginError> {
     finite_into(pos, &mut s.position, "POSITION", 6)?;
     finite_into(vel, &mut s.velocity, "VELOCITY", 6)?;
     finite_into(cog, &mut s.cog, "COG", 3)?;
-    // SAFETY: forwarded contract; ERRORFLAG was checked non-NULL and aligned (diagnostic log).
-    let errorflag_in = unsafe { scalar(a.errorflag.cast_const(), "ERRORFLAG") }.unwrap_or(0);
-    s.plugin.log_raw_call(&RawCall {
-        mode: 1,
-        stage: stage_raw,
-        time: time_raw,
-        timestep: dt_raw,
-        nstruc: i32::try_from(n).unwrap_or(i32::MAX),
-        errorflag_in,
-        position: pos,
-        velocity: vel,
-        cog,
-    })?;
     let input = StepInput {
         time,
         timestep,

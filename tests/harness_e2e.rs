@@ -85,6 +85,12 @@ fn default_case_runs_all_modes_and_writes_every_output() {
             4
         );
         assert_eq!(s["platforms"]["active"].as_array().unwrap().len(), 2);
+        // Fenders keep the hull off the quay (3 m stand-off, ≈ 2.5 m fenders).
+        let gap = s["quay"]["conventional"]["min_gap"].as_f64().unwrap();
+        assert!(
+            gap > 0.0 && gap < 3.0,
+            "{name}: conventional quay gap {gap} m"
+        );
         assert_eq!(
             s["run"]["active"]["plugin_calls"].as_u64(),
             Some(2 * 400 + 2)

@@ -576,10 +576,12 @@ static int cmd_compare(int argc, char **argv) {
     if (nonzero_other)
         fprintf(stderr, "%ld non-zero outputs on structures 2..%d\n", nonzero_other, nb);
     int bad = st.mismatches > 0 || nonzero_other > 0;
+    const char *others = nb == na ? ""
+                         : nonzero_other ? ", other structures NOT all zero"
+                                         : ", other structures all zero";
     printf("host compare: %d calls, %ld values, %ld bit-identical, worst %lld ulps (|diff| %.3g), "
            "tolerance %ld ulps%s: %s\n", ca, st.compared, st.exact, (long long)st.worst,
-           st.worst_abs, maxulps, nb > na ? ", other structures all zero" : "",
-           bad ? "MISMATCH" : "equal");
+           st.worst_abs, maxulps, others, bad ? "MISMATCH" : "equal");
     return bad ? 1 : 0;
 }
 

@@ -26,6 +26,11 @@
 //!   for prod (rounding is monotone), so rules sharing a consequent are merged first;
 //! * sums and probor keep rule order; the centroid's sums keep grid order (zeros skipped).
 //!
+//! With max aggregation and the centroid (the common controller configuration) aggregation and
+//! defuzzification are fused into one pass over the union of the active supports, computing
+//! `g_k = max_s imp(W_s, row_s[k])` and the two centroid sums point by point. All rules firing
+//! with a built-in AND (or OR) are folded without per-rule dispatch.
+//!
 //! The fast path is used when Imp is min/prod, Agg is max/sum/probor, all sampled rows are finite
 //! and ≥ 0, the grid is finite, and (checked per evaluation) every rule strength is finite and ≥ 0 — otherwise (NaN
 //! input, custom functions) the reference path runs. Neither path allocates.
@@ -223,6 +228,8 @@ pub struct Evaluator {
     ext: Vec<f64>,
     /// Per rule and input: index into `ext` (μ, NOT μ, or the don't-care 1/0).
     ante_ix: Vec<u32>,
+    /// Some rule has a NOT antecedent (so `ext` needs the `1 − μ` half).
+    uses_not: bool,
     cons: Vec<i32>,
     /// Per rule and Mamdani output: global row slot of the consequent, `NO_SLOT` for 0.
     cons_slot: Vec<u32>,
@@ -518,6 +525,10 @@ impl Evaluator {
             in_off,
             ext,
             in_mfs,
+            uses_not: fis
+                .rules
+                .iter()
+                .any(|r| r.antecedent.iter().any(|&k| k < 0)),
             ante_ix,
             cons,
             cons_slot,
@@ -620,7 +631,9 @@ impl Evaluator {
             for m in self.in_off[i]..self.in_off[i + 1] {
                 let v = self.in_mfs[m].eval(x);
                 self.ext[m] = v;
-                self.ext[n_mu + m] = 1.0 - v;
+                if self.uses_not {
+                    self.ext[n_mu + m] = 1.0 - v;
+                }
             }
         }
         // 2. Rule strengths.
@@ -870,7 +883,7 @@ impl Evaluator {
 
     /// `slot_w[s] = max of w_r over the rules whose consequent is slot s` for output j (0 for
     /// none). Order-free and exact for non-NaN strengths; one register fold per slot.
-    #[inline]
+    #[inline(always)]
     fn merge_slots(&mut self, j: usize) {
         for &s in &self.used_slots[self.used_base[j]..self.used_base[j + 1]] {
             let s = s as usize;
@@ -1151,6 +1164,8 @@ mod tests {
     #[test]
     fn evaluator_is_send_static() {
         assert_send_static::<Evaluator>();
+        assert_send_static::<Fis>();
+        assert_send_static::<crate::fis::CustomFunctions>();
     }
 
     #[test]

@@ -39,7 +39,10 @@ mod writer;
 
 pub use custom::{CustomFn, CustomFunctions, DefuzzFn, ImpFn, MfFn, ReduceFn};
 pub use error::{EvalError, FisError, FisErrorKind};
-pub use eval::{DiagnosticAction, DiagnosticPolicy, Diagnostics, EvalOptions, Evaluator};
+pub use eval::{
+    DEFAULT_POINTS, DiagnosticAction, DiagnosticPolicy, Diagnostics, EvalOptions, Evaluator,
+    MAX_POINTS,
+};
 pub use mf::{MembershipFunction, MfKind};
 
 /// Inference type of a FIS.
@@ -344,5 +347,61 @@ impl fmt::Display for Fis {
     /// Same as [`Fis::summary`].
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.summary())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const T: &str = "[System]\nName='tip'\nType='sugeno'\nNumInputs=1\nNumOutputs=1\nNumRules=1\n\
+                     AndMethod='prod'\nOrMethod='probor'\nImpMethod='max'\nAggMethod='max'\n\
+                     DefuzzMethod='wtsum'\n[Input1]\nName='service'\nRange=[0 10]\nNumMFs=1\n\
+                     MF1='good':'gaussmf',[1.5 5]\n[Output1]\nName='tip'\nRange=[0 30]\nNumMFs=1\n\
+                     MF1='c':'linear',[2 1.5]\n[Rules]\n1, 1 (1) : 1\n";
+
+    #[test]
+    fn introspection_and_summary() {
+        let fis = Fis::parse(T, "tip.fis").unwrap();
+        assert_eq!(fis.name(), "tip");
+        assert_eq!(fis.fis_type(), FisType::Sugeno);
+        assert_eq!(fis.and_method().to_string(), "prod");
+        assert_eq!(fis.or_method().to_string(), "probor");
+        assert_eq!(fis.imp_method().to_string(), "max");
+        assert_eq!(fis.defuzz_method().to_string(), "wtsum");
+        assert_eq!(fis.input_mf_value(0, 0, 5.0), Some(1.0));
+        assert_eq!(fis.input_mf_value(0, 1, 5.0), None);
+        assert_eq!(fis.input_mf_value(1, 0, 5.0), None);
+        assert!(fis.output_mf_value(0, 0, 5.0).unwrap().is_nan());
+        assert_eq!(
+            fis.outputs()[0].mfs[0].kind.sugeno_value(&[4.0]),
+            Some(2.0 * 4.0 + 1.5)
+        );
+        let s = fis.summary();
+        for want in [
+            "Name:    tip",
+            "Type:    sugeno",
+            "and=prod or=probor imp=max (ignored) agg=max (ignored) defuzz=wtsum",
+            "Input 1: 'service' range [0 10], 1 MFs",
+            "    MF1 'good': gaussmf [1.5 5]",
+            "Output 1: 'tip' range [0 30], 1 MFs",
+            "    MF1 'c': linear [2 1.5]",
+            "Rules:   1",
+        ] {
+            assert!(s.contains(want), "missing {want:?} in\n{s}");
+        }
+        assert_eq!(fis.to_string(), s);
+    }
+
+    #[test]
+    fn sugeno_wtsum_value() {
+        let fis = Fis::parse(T, "tip.fis").unwrap();
+        let mut ev = Evaluator::new(&fis);
+        let mut y = [0.0];
+        ev.eval(&[6.5], &mut y).unwrap();
+        // w = exp(-((6.5-5)/1.5)^2/2) = exp(-0.5); z = 2*6.5 + 1.5; wtsum = w z.
+        let w = (-0.5f64).exp();
+        assert_eq!(ev.rule_strengths(), &[w]);
+        assert!((y[0] - w * 14.5).abs() < 1e-14);
     }
 }

@@ -10,6 +10,10 @@
 //! 2. `fuzzymoor.json` in the working directory (AQWA runs in the `.DAT`'s folder);
 //! 3. `fuzzymoor.json` beside the `.DAT` named on the process's command line;
 //! 4. `fuzzymoor.json` beside the plugin library itself.
+//!
+//! The environment variable `FUZZYMOOR_LOG_DIR` ([`super::log::FALLBACK_DIR_ENV`]), when set,
+//! overrides `log.dir`: every log file of the run goes there (tests and batch scripts use it to
+//! keep logs out of the folder holding the configuration).
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -37,6 +41,8 @@ pub struct ConfigSearch {
     pub args: Vec<OsString>,
     /// The folder holding the plugin library (`.so`/`.dll`).
     pub library_dir: Option<PathBuf>,
+    /// Value of `FUZZYMOOR_LOG_DIR`, if set: overrides the configuration's `log.dir`.
+    pub log_dir: Option<PathBuf>,
 }
 
 impl ConfigSearch {
@@ -50,6 +56,9 @@ impl ConfigSearch {
             working_dir: std::env::current_dir().ok(),
             args: std::env::args_os().collect(),
             library_dir,
+            log_dir: std::env::var_os(super::log::FALLBACK_DIR_ENV)
+                .filter(|v| !v.is_empty())
+                .map(PathBuf::from),
         }
     }
 
@@ -59,6 +68,12 @@ impl ConfigSearch {
     /// [`PluginError::ConfigNotFound`] when no location has the file; read, parse and
     /// validation errors of the file that was found.
     pub fn load(&self) -> Result<LoadedConfig, PluginError> {
+        let mut loaded = self.find()?;
+        loaded.log_dir_override.clone_from(&self.log_dir);
+        Ok(loaded)
+    }
+
+    fn find(&self) -> Result<LoadedConfig, PluginError> {
         if let Some(p) = &self.env_path {
             if !p.is_file() {
                 return Err(PluginError::ConfigIo {
@@ -78,18 +93,24 @@ impl ConfigSearch {
         }
         for a in self.args.iter().skip(1) {
             let p = Path::new(a);
-            let is_dat = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("dat"));
-            if is_dat {
-                let p = if p.is_absolute() {
-                    p.to_path_buf()
-                } else if let Some(wd) = &self.working_dir {
-                    wd.join(p)
-                } else {
-                    p.to_path_buf()
-                };
-                if let Some(dir) = p.parent() {
-                    candidates.push((dir.join(CONFIG_FILE_NAME), ConfigSource::BesideDat));
-                }
+            let p = if p.is_absolute() {
+                p.to_path_buf()
+            } else if let Some(wd) = &self.working_dir {
+                wd.join(p)
+            } else {
+                p.to_path_buf()
+            };
+            // `RUN.DAT` (any case), or `RUN` naming an existing `RUN.DAT` / `RUN.dat` (AQWA
+            // also accepts the run name without its extension).
+            let is_dat = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("dat"))
+                || ["DAT", "dat"].iter().any(|x| {
+                    let mut q = p.clone().into_os_string();
+                    q.push(".");
+                    q.push(x);
+                    Path::new(&q).is_file()
+                });
+            if is_dat && let Some(dir) = p.parent() {
+                candidates.push((dir.join(CONFIG_FILE_NAME), ConfigSource::BesideDat));
             }
         }
         if let Some(ld) = &self.library_dir {
@@ -148,6 +169,8 @@ pub struct LoadedConfig {
     pub source: ConfigSource,
     /// The content.
     pub config: Config,
+    /// `FUZZYMOOR_LOG_DIR` when set: replaces `config.log.dir` (see [`LoadedConfig::log_dir`]).
+    pub log_dir_override: Option<PathBuf>,
 }
 
 impl LoadedConfig {
@@ -190,9 +213,20 @@ impl LoadedConfig {
             dir,
             source,
             config,
+            log_dir_override: None,
         };
         loaded.config.validate(&loaded.path)?;
         Ok(loaded)
+    }
+
+    /// The folder of the run's log files: `FUZZYMOOR_LOG_DIR` when set (relative to the
+    /// working directory), else `log.dir` resolved from the configuration's folder.
+    #[must_use]
+    pub fn log_dir(&self) -> PathBuf {
+        match &self.log_dir_override {
+            Some(d) => d.clone(),
+            None => self.resolve(&self.config.log.dir),
+        }
     }
 
     /// Resolves a path from the file against the configuration's folder.
@@ -1028,12 +1062,32 @@ mod tests {
                 dat.join("RUN.DAT").into(),
             ],
             library_dir: Some(lib.clone()),
+            log_dir: None,
         };
-        assert_eq!(s.load().unwrap().source, ConfigSource::BesideLibrary);
+        let l = s.load().unwrap();
+        assert_eq!(l.source, ConfigSource::BesideLibrary);
+        assert_eq!(l.path, lib.join(CONFIG_FILE_NAME));
+        assert_eq!(l.log_dir(), lib.join("."), "log.dir '.' = the config's folder");
         std::fs::write(dat.join(CONFIG_FILE_NAME), MIN).unwrap();
         assert_eq!(s.load().unwrap().source, ConfigSource::BesideDat);
+        // The run name without its extension also finds the .DAT's folder.
+        std::fs::write(dat.join("RUN.DAT"), "").unwrap();
+        s.args[2] = dat.join("RUN").into();
+        let l = s.load().unwrap();
+        assert_eq!((l.source, l.path), (ConfigSource::BesideDat, dat.join(CONFIG_FILE_NAME)));
+        s.args[2] = dat.join("OTHER").into();
+        assert_eq!(s.load().unwrap().source, ConfigSource::BesideLibrary);
+        s.args[2] = dat.join("RUN.DAT").into();
         std::fs::write(wd.join(CONFIG_FILE_NAME), MIN).unwrap();
         assert_eq!(s.load().unwrap().source, ConfigSource::WorkingDir);
+        let explicit = dir.join("explicit.json");
+        std::fs::write(&explicit, MIN).unwrap();
+        s.env_path = Some(explicit.clone());
+        s.log_dir = Some(dir.join("logs"));
+        let l = s.load().unwrap();
+        assert_eq!((l.source, l.path.clone()), (ConfigSource::Environment, explicit));
+        assert_eq!(l.log_dir(), dir.join("logs"), "FUZZYMOOR_LOG_DIR overrides log.dir");
+        s.log_dir = None;
         s.env_path = Some(dir.join("missing.json"));
         assert_eq!(s.load().unwrap_err().code(), 102);
         s.env_path = None;

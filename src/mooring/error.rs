@@ -243,14 +243,15 @@ pub enum PluginError {
         /// Supported maximum.
         limit: usize,
     },
-    /// A real input is NaN or infinite.
-    #[error("{arg}({component}, structure {structure}) is not finite ({value})")]
+    /// A real input is NaN or infinite. Named in Fortran notation: `TIME`, `R_CONTROL(5)`,
+    /// `POSITION(2,1)` (component 2 of structure 1).
+    #[error("{} is not finite ({value})", element_name(arg, *component, *structure))]
     NonFiniteInput {
         /// Argument name.
         arg: &'static str,
-        /// 1-based component.
+        /// 1-based component; 0 for a scalar (TIME, TIMESTEP).
         component: usize,
-        /// 1-based structure (1 for scalars).
+        /// 1-based structure; 0 when the argument is not per structure (R_CONTROL, scalars).
         structure: usize,
         /// The value.
         value: f32,
@@ -306,6 +307,15 @@ pub enum PluginError {
         /// 1-based structure.
         structure: usize,
     },
+}
+
+/// `ARG`, `ARG(k)` or `ARG(k,s)` (1-based, Fortran order).
+fn element_name(arg: &str, component: usize, structure: usize) -> String {
+    match (component, structure) {
+        (0, _) => arg.to_string(),
+        (k, 0) => format!("{arg}({k})"),
+        (k, s) => format!("{arg}({k},{s})"),
+    }
 }
 
 impl PluginError {

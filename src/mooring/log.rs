@@ -23,7 +23,8 @@ const BUF_BYTES: usize = 256 * 1024;
 
 static RUN_COUNTER: AtomicU32 = AtomicU32::new(0);
 
-/// The raw arguments of one `USER_FORCE` call, as AQWA sent them (diagnostic mode).
+/// The raw arguments of one `USER_FORCE` call, as AQWA sent them (diagnostic mode). A NULL
+/// scalar is recorded as `i32::MIN` (integers) or NaN (reals), a NULL array as no values.
 #[derive(Debug, Clone, Copy)]
 pub struct RawCall<'a> {
     /// MODE.
@@ -179,6 +180,12 @@ impl RunLog {
     #[must_use]
     pub fn diag_path(&self) -> Option<&Path> {
         self.diag_path.as_deref()
+    }
+
+    /// Diagnostic mode is on (every call's raw arguments are logged).
+    #[must_use]
+    pub fn diagnostic_enabled(&self) -> bool {
+        self.diag.is_some()
     }
 
     /// CSV decimation (rows every n committed steps).

@@ -214,8 +214,9 @@ impl Plugin {
                 )?),
             });
         }
+        let log_dir = loaded.log_dir();
         let mut log = RunLog::open(
-            &loaded.resolve(&cfg.log.dir),
+            &log_dir,
             &cfg.log.prefix,
             cfg.log.csv,
             cfg.log.diagnostic,
@@ -231,6 +232,19 @@ impl Plugin {
                 env!("CARGO_PKG_VERSION"),
                 loaded.path.display(),
                 loaded.source
+            ),
+        )?;
+        log.event(
+            t,
+            "INFO",
+            format_args!(
+                "log folder {} ({})",
+                log_dir.display(),
+                if loaded.log_dir_override.is_some() {
+                    "from FUZZYMOOR_LOG_DIR"
+                } else {
+                    "log.dir of the configuration"
+                }
             ),
         )?;
         match cfg.controller.mode {

@@ -323,6 +323,7 @@ pub struct PluginHost {
     addmass_buf: [f32; 36],
     session: Option<MutexGuard<'static, ()>>,
     running: bool,
+    saved_env: Vec<(String, Option<std::ffi::OsString>)>,
     last: (f64, Vector6<f64>, Vector6<f64>),
 }
 
@@ -360,6 +361,7 @@ impl PluginHost {
             addmass_buf: [0.0; 36],
             session: None,
             running: false,
+            saved_env: Vec::new(),
             last: (0.0, Vector6::zeros(), Vector6::zeros()),
         })
     }
@@ -511,6 +513,7 @@ impl PluginHost {
         self.session = Some(SESSION.lock().unwrap_or_else(|e| e.into_inner()));
         self.running = true;
         for (k, v) in &self.env {
+            self.saved_env.push((k.clone(), std::env::var_os(k)));
             // SAFETY: the session lock serialises every host's environment writes and the library's
             // MODE 0 (where our plugin reads its configuration). Other threads of this process that
             // read the environment through std are synchronised by std's own lock.
@@ -777,6 +780,22 @@ fn current_plugin(root: &Path, profile: Profile) -> anyhow::Result<PathBuf> {
         );
     }
     Ok(lib)
+}
+
+impl Drop for PluginHost {
+    /// Restores the environment variables set at MODE 0, still under the session lock.
+    fn drop(&mut self) {
+        for (k, v) in self.saved_env.drain(..).rev() {
+            // SAFETY: as in `start_raw`: the session lock (still held; fields drop after this body)
+            // serialises environment writes of all hosts.
+            unsafe {
+                match v {
+                    Some(v) => std::env::set_var(&k, v),
+                    None => std::env::remove_var(&k),
+                }
+            }
+        }
+    }
 }
 
 impl crate::solver::ExternalForce for PluginHost {

@@ -251,9 +251,24 @@ pub fn run_mode(
             crate::host::CONFIG_ENV.to_string(),
             config.display().to_string(),
         ));
-        let stats = sim
-            .run(&mut host, &mut observer)
-            .with_context(|| format!("{} / {mode} with {}", sea.name, lib.display()))?;
+        let result = sim.run(&mut host, &mut observer);
+        if result.is_err() {
+            // AQWA stops without MODE 99; keep the plugin's event log (it names the cause) with the
+            // outputs, or discard it when there are none.
+            if let Ok((dir, prefix)) = plugin_log::log_location(&config) {
+                match out {
+                    Some(o) => {
+                        let stem = format!("{}_{}", sea.file_stem(), mode);
+                        let _ = plugin_log::collect(&dir, &prefix, o, &stem);
+                    }
+                    None => {
+                        plugin_log::discard(&dir, &prefix);
+                    }
+                }
+            }
+        }
+        let stats =
+            result.with_context(|| format!("{} / {mode} with {}", sea.name, lib.display()))?;
         rec.seconds = (
             stats.hydro_seconds + stats.precompute_seconds,
             host.plugin_seconds(),
@@ -362,7 +377,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> anyhow::Result<CaseResult> {
         if let Some(o) = out {
             report::plot::motions_svg(
                 &o.join(format!("{}_motions.svg", sea.file_stem())),
-                &format!("{} — {}", case.name, sea.name),
+                &format!("{} — {} (x axes: time, s)", case.name, sea.name),
                 &recs,
             )?;
         }

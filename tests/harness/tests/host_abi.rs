@@ -224,3 +224,16 @@ fn missing_library_and_symbol_are_typed_errors() {
     let e = PluginHost::open(Path::new("libc.so.6")).unwrap_err();
     assert!(matches!(e, HostError::Symbol { .. }), "{e}");
 }
+
+#[test]
+fn environment_is_set_for_mode0_and_restored() {
+    let key = "AQWA_HARNESS_TEST_ENV_RESTORE";
+    assert!(std::env::var_os(key).is_none());
+    let mut h = PluginHost::open(good()).unwrap();
+    h.env.push((key.into(), "x.json".into()));
+    h.start_raw(0.0, 0.1, &state(0.0), &state(0.0), &Vector3::zeros())
+        .unwrap();
+    assert_eq!(std::env::var(key).as_deref(), Ok("x.json"));
+    drop(h);
+    assert!(std::env::var_os(key).is_none());
+}

@@ -277,3 +277,51 @@ fn repeated_and_out_of_order_stage2_calls_are_idempotent() {
         "extra STAGE 2 calls changed the plugin's forces"
     );
 }
+
+/// ERRORFLAG from the real plugin stops the run with its number, as AQWA does: a bad IUFC/RUFC
+/// override at MODE 0, and the plugin's panic self-test (I_CONTROL(100) = 999 → code 900) at MODE 1.
+#[test]
+fn plugin_error_numbers_stop_the_run() {
+    let m = model();
+    let mut case = active_case();
+    let sea = case.sea_states[0].clone();
+    // R_CONTROL(2), the constant damp level, must be in (0, 1].
+    case.plugin.r_control = vec![0.0, 5.0];
+    let e = run_mode(
+        m,
+        &case,
+        &sea,
+        Mode::Active,
+        5.0,
+        Some(plugin()),
+        None,
+        &mut |_| {},
+    )
+    .unwrap_err();
+    let host = e
+        .downcast_ref::<aqwa_harness::host::HostError>()
+        .expect("a host error");
+    assert!(
+        matches!(host, aqwa_harness::host::HostError::Plugin { mode: 0, number, .. } if (101..=199).contains(number)),
+        "{e:#}"
+    );
+    case.plugin.r_control.clear();
+    case.plugin.i_control = vec![0; 100];
+    case.plugin.i_control[99] = 999;
+    let e = run_mode(
+        m,
+        &case,
+        &sea,
+        Mode::Active,
+        5.0,
+        Some(plugin()),
+        None,
+        &mut |_| {},
+    )
+    .unwrap_err();
+    let msg = format!("{e:#}");
+    assert!(
+        msg.contains("USER_FORCE DLL ERROR NUMBER 900 (MODE 1, STAGE 1, TIME 0 s)"),
+        "{msg}"
+    );
+}

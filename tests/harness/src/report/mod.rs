@@ -421,8 +421,12 @@ pub fn write_csv(path: &Path, r: &ModeRecord) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Significant amplitudes below this (m or deg) in both modes get no reduction percentage.
+pub const NEGLIGIBLE: f64 = 1e-3;
+
 /// The comparison table: per sea state, per mode, significant amplitudes per DOF, then the reduction
-/// of `active` against `conventional` in % ((conv − active)/conv × 100; positive = active smaller).
+/// of `active` against `conventional` in % ((conv − active)/conv × 100; positive = active smaller;
+/// `n/a` when both are below [`NEGLIGIBLE`]).
 pub fn table(seas: &[SeaStateSummary]) -> String {
     let mut s = String::new();
     for sea in seas {
@@ -447,7 +451,10 @@ pub fn table(seas: &[SeaStateSummary]) -> String {
             let _ = write!(s, "  {:<22}", "active vs conv. (%)");
             for d in DOF {
                 let (av, cv) = (a[d].significant, c[d].significant);
-                let red = if cv > 0.0 {
+                // Below 1 mm / 0.001° both ways (e.g. pitch in beam seas) a percentage is noise.
+                let red = if cv.max(av) < NEGLIGIBLE {
+                    "n/a".into()
+                } else if cv > 0.0 {
                     format!("{:.1}", 100.0 * (cv - av) / cv)
                 } else {
                     "-".into()
@@ -546,6 +553,48 @@ mod tests {
         assert!((s.significant - 2.0 * 0.5 / 2f64.sqrt()).abs() < 1e-9);
         assert!((s.rms - (1.0f64 + 0.125).sqrt()).abs() < 1e-9);
         assert_eq!(s.max_velocity, 3.0);
+    }
+
+    #[test]
+    fn table_reports_reduction_of_active_against_conventional() {
+        let sea = SeaState {
+            name: "s".into(),
+            h4: 1.8,
+            tp: 9.0,
+            gamma: 3.3,
+            heading: 90.0,
+            seed: 1,
+        };
+        let rec = |mode: Mode, amp: f64| {
+            let mut r = ModeRecord {
+                mode: Some(mode),
+                ..Default::default()
+            };
+            for i in 0..1000 {
+                let t = i as f64 * 0.1;
+                let x = amp * (0.7 * t).sin();
+                r.time.push(t);
+                r.motion.push([0.0, x, 0.0, 2.0 * x, 1e-6 * x, 0.0]);
+                r.velocity.push([0.0; 6]);
+                r.manifold.push([0.0; 3]);
+            }
+            r
+        };
+        let s = summarise(
+            &sea,
+            &[rec(Mode::Conventional, 1.0), rec(Mode::Active, 0.9)],
+            0.0,
+            0.1,
+            &Limits::default(),
+        );
+        let t = table(&[s]);
+        let row = t
+            .lines()
+            .find(|l| l.contains("active vs conv. (%)"))
+            .unwrap();
+        let cells: Vec<&str> = row.split_whitespace().skip(4).collect();
+        // surge n/a (zero), sway 10.0 %, heave n/a, roll 10.0 %, pitch n/a (1e-6 scale), yaw n/a.
+        assert_eq!(cells, ["n/a", "10.0", "n/a", "10.0", "n/a", "n/a"], "{row}");
     }
 
     #[test]

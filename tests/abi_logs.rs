@@ -82,8 +82,22 @@ fn diagnostic_mode_logs_every_raw_call() {
     let calls = sequence([0; 100], 4);
     let diag = std::fs::read_to_string(newest(&d, ".diag.csv").unwrap()).unwrap();
     let rows: Vec<&str> = diag.lines().skip(1).collect();
-    assert_eq!(rows.len(), 1 + calls.len(), "MODE 0 + every MODE 1 call");
-    let last = rows.last().unwrap();
+    assert_eq!(
+        rows.len(),
+        1 + calls.len() + 1,
+        "MODE 0 + every MODE 1 call + MODE 99"
+    );
+    assert!(
+        rows[0].starts_with("0,1,0,0.1,1,-7,"),
+        "MODE 0: {}",
+        rows[0]
+    );
+    assert!(
+        rows[rows.len() - 1].starts_with("99,1,0,0.1,1,-7,"),
+        "{}",
+        rows[rows.len() - 1]
+    );
+    let last = rows[rows.len() - 2];
     let c = calls.last().unwrap();
     let expect = format!(
         "1,2,{},{},1,-7,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
@@ -105,7 +119,26 @@ fn diagnostic_mode_logs_every_raw_call() {
         c.cog[1],
         c.cog[2]
     );
-    assert_eq!(*last, expect);
+    assert_eq!(last, expect);
+    // A call rejected for its values (STAGE 3) is still recorded raw, before validation.
+    let d = run_dir("logs-diag2", |v| v["log"]["diagnostic"] = true.into());
+    let _ = d;
+    let mut c = Call::new(0, &[LNG_COG]);
+    assert_eq!(c.run(), 0);
+    let mut m = Call::new(1, &[LNG_COG]);
+    m.stage = 3;
+    m.time = f32::NAN;
+    assert_eq!(m.run(), 308);
+    let diag = std::fs::read_to_string(newest(&d, ".diag.csv").unwrap()).unwrap();
+    assert!(
+        diag.lines()
+            .last()
+            .unwrap()
+            .starts_with("1,3,NaN,0.1,1,-7,"),
+        "{diag}"
+    );
+    let mut e = Call::new(99, &[LNG_COG]);
+    assert_eq!(e.run(), 0);
 }
 
 #[test]
@@ -184,4 +217,47 @@ fn configuration_found_beside_the_library() {
             && l.contains(&beside.display().to_string()),
         "{l}"
     );
+}
+
+/// `./fuzzymoor.json` in the working directory (AQWA runs in the `.DAT`'s folder), with
+/// relative paths resolved from the configuration's folder and, without
+/// `FUZZYMOOR_LOG_DIR`, the logs beside the configuration (`log.dir` = ".").
+#[test]
+fn configuration_found_in_the_working_directory() {
+    let _g = serial();
+    let d = temp_dir("logs-cwd");
+    std::fs::create_dir_all(d.join("controllers")).unwrap();
+    std::fs::copy(
+        repo().join("fis/active_mooring_5x5.fis"),
+        d.join("controllers/c.fis"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(repo().join("fis/lng_berth.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["controller"]["fis"] = "controllers/c.fis".into();
+    std::fs::write(d.join("fuzzymoor.json"), v.to_string()).unwrap();
+    remove_env("FUZZYMOOR_CONFIG");
+    remove_env("FUZZYMOOR_LOG_DIR");
+    let cwd = CwdGuard::enter(&d);
+    let wd = std::env::current_dir().unwrap();
+    let mut c = Call::new(0, &[LNG_COG]);
+    assert_eq!(c.run(), 0);
+    let mut e = Call::new(99, &[LNG_COG]);
+    assert_eq!(e.run(), 0);
+    drop(cwd);
+    let ev = std::fs::read_to_string(newest(&d, ".events.log").expect("logs beside the config"))
+        .unwrap();
+    for needle in [
+        format!(
+            "configuration {} (found: working directory)",
+            wd.join("fuzzymoor.json").display()
+        ),
+        format!("controller: FIS {}", wd.join("controllers/c.fis").display()),
+        format!(
+            "log folder {} (log.dir of the configuration)",
+            wd.join(".").display()
+        ),
+    ] {
+        assert!(ev.contains(&needle), "{needle}\n{ev}");
+    }
 }

@@ -300,6 +300,20 @@ pub enum ControllerMode {
     Constant,
 }
 
+/// Which output values of the FIS map to level 0 and level 1 (and so to `c_min`/`c_max`,
+/// `k_min`/`k_max`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OutputScaling {
+    /// The smallest and largest output the FIS actually produces, found at MODE 0 by
+    /// evaluating it on a 61 × 61 grid over the SD and rate input ranges (default). A Mamdani
+    /// centroid never reaches the ends of its output range (the shipped 5x5 controller gives
+    /// about [0.08, 0.92] of [0, 1]), so this makes the configured extremes reachable.
+    Attained,
+    /// The output variable's declared `Range` (MATLAB's `[min max]`).
+    Range,
+}
+
 /// Which deviation of the pad feeds the SD input.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -346,6 +360,8 @@ pub struct ControllerConfig {
     pub allowable_rotation: f64,
     /// rate = d(SD)/dt × this time scale (s); rate = ±1 is the FIS's full range.
     pub rate_time_scale: f64,
+    /// Which FIS output values map to level 0 and 1: `"attained"` (default) or `"range"`.
+    pub output_scaling: OutputScaling,
     /// Leg damping at level 0 and level 1, [c_min, c_max] (N·s/m).
     pub damping_range: [f64; 2],
     /// Leg stiffness at level 0 and level 1, [k_min, k_max] (N/m).
@@ -365,6 +381,7 @@ impl Default for ControllerConfig {
             damp_level: 0.5,
             resilience_level: 0.5,
             deviation: DeviationKind::Translation,
+            output_scaling: OutputScaling::Attained,
             // SD = 1 ("big") at 0.6 m: 80 % of the default 0.75 m stroke, inside the ±0.5–1.0 m
             // stroke range of hydro-model.md §4.2.
             allowable_excursion: 0.6,
@@ -1067,14 +1084,21 @@ mod tests {
         let l = s.load().unwrap();
         assert_eq!(l.source, ConfigSource::BesideLibrary);
         assert_eq!(l.path, lib.join(CONFIG_FILE_NAME));
-        assert_eq!(l.log_dir(), lib.join("."), "log.dir '.' = the config's folder");
+        assert_eq!(
+            l.log_dir(),
+            lib.join("."),
+            "log.dir '.' = the config's folder"
+        );
         std::fs::write(dat.join(CONFIG_FILE_NAME), MIN).unwrap();
         assert_eq!(s.load().unwrap().source, ConfigSource::BesideDat);
         // The run name without its extension also finds the .DAT's folder.
         std::fs::write(dat.join("RUN.DAT"), "").unwrap();
         s.args[2] = dat.join("RUN").into();
         let l = s.load().unwrap();
-        assert_eq!((l.source, l.path), (ConfigSource::BesideDat, dat.join(CONFIG_FILE_NAME)));
+        assert_eq!(
+            (l.source, l.path),
+            (ConfigSource::BesideDat, dat.join(CONFIG_FILE_NAME))
+        );
         s.args[2] = dat.join("OTHER").into();
         assert_eq!(s.load().unwrap().source, ConfigSource::BesideLibrary);
         s.args[2] = dat.join("RUN.DAT").into();
@@ -1085,8 +1109,15 @@ mod tests {
         s.env_path = Some(explicit.clone());
         s.log_dir = Some(dir.join("logs"));
         let l = s.load().unwrap();
-        assert_eq!((l.source, l.path.clone()), (ConfigSource::Environment, explicit));
-        assert_eq!(l.log_dir(), dir.join("logs"), "FUZZYMOOR_LOG_DIR overrides log.dir");
+        assert_eq!(
+            (l.source, l.path.clone()),
+            (ConfigSource::Environment, explicit)
+        );
+        assert_eq!(
+            l.log_dir(),
+            dir.join("logs"),
+            "FUZZYMOOR_LOG_DIR overrides log.dir"
+        );
         s.log_dir = None;
         s.env_path = Some(dir.join("missing.json"));
         assert_eq!(s.load().unwrap_err().code(), 102);

@@ -1,6 +1,6 @@
 //! The `.fis`-driven [`CoefficientController`], evaluated by the crate's fuzzy engine.
 
-use super::config::ControllerConfig;
+use super::config::{ControllerConfig, OutputScaling};
 use super::controller::{CoefficientController, normalise};
 use super::error::PluginError;
 use super::math::Real;
@@ -16,7 +16,12 @@ pub struct FisController {
     res_index: usize,
     damp_range: [Real; 2],
     res_range: [Real; 2],
+    declared: [[Real; 2]; 2],
 }
+
+/// Grid points per input when sampling the attained output span (61 × 61: steps of 1/60 of
+/// each input range, which include the MF vertices of the shipped controllers).
+pub const SPAN_GRID: usize = 61;
 
 impl std::fmt::Debug for FisController {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -76,7 +81,7 @@ impl FisController {
                 path: path.to_path_buf(),
                 message: e.to_string(),
             })?;
-        Ok(Self {
+        let mut c = Self {
             inputs: vec![0.0; fis.num_inputs()],
             outputs: vec![0.0; fis.num_outputs()],
             evaluator,
@@ -86,7 +91,65 @@ impl FisController {
             res_index,
             damp_range,
             res_range,
-        })
+            declared: [damp_range, res_range],
+        };
+        if cfg.output_scaling == OutputScaling::Attained {
+            let sd_r = fis.inputs()[sd_index].range;
+            let rate_r = fis.inputs()[rate_index].range;
+            let spans = c.attained_spans(sd_r, rate_r);
+            // A (nearly) constant output has no span to stretch: keep the declared range.
+            for (span, declared) in [
+                (spans[0], &mut c.damp_range),
+                (spans[1], &mut c.res_range),
+            ] {
+                if span[1] - span[0] > 1e-6 * (declared[1] - declared[0]) {
+                    *declared = span;
+                }
+            }
+        }
+        Ok(c)
+    }
+
+    /// Smallest and largest value of the Damp and Resilience outputs over a
+    /// [`SPAN_GRID`]² grid spanning the SD and rate input ranges.
+    fn attained_spans(&mut self, sd: [Real; 2], rate: [Real; 2]) -> [[Real; 2]; 2] {
+        let mut lo = [Real::INFINITY; 2];
+        let mut hi = [Real::NEG_INFINITY; 2];
+        let at = |r: [Real; 2], i: usize| {
+            #[allow(clippy::cast_precision_loss)]
+            let f = i as Real / (SPAN_GRID - 1) as Real;
+            r[0] + f * (r[1] - r[0])
+        };
+        for i in 0..SPAN_GRID {
+            for j in 0..SPAN_GRID {
+                self.inputs[self.sd_index] = at(sd, i);
+                self.inputs[self.rate_index] = at(rate, j);
+                if self.evaluator.eval(&self.inputs, &mut self.outputs).is_err() {
+                    continue;
+                }
+                for (k, idx) in [self.damp_index, self.res_index].into_iter().enumerate() {
+                    let y = self.outputs[idx];
+                    if y.is_finite() {
+                        lo[k] = lo[k].min(y);
+                        hi[k] = hi[k].max(y);
+                    }
+                }
+            }
+        }
+        [[lo[0], hi[0]], [lo[1], hi[1]]]
+    }
+
+    /// The output values mapped to level 0 and level 1, `[Damp, Resilience]`: the attained
+    /// span (`output_scaling = "attained"`) or the declared variable range.
+    #[must_use]
+    pub fn level_spans(&self) -> [[Real; 2]; 2] {
+        [self.damp_range, self.res_range]
+    }
+
+    /// The declared ranges of the Damp and Resilience output variables.
+    #[must_use]
+    pub fn declared_ranges(&self) -> [[Real; 2]; 2] {
+        self.declared
     }
 }
 

@@ -408,6 +408,18 @@ fn pow10(e: i32) -> f64 {
     }
 }
 
+/// "00" "01" … "99": two decimal digits per lookup.
+const DIGIT_PAIRS: [u8; 200] = {
+    let mut t = [0u8; 200];
+    let mut i = 0;
+    while i < 100 {
+        t[2 * i] = b'0' + (i / 10) as u8;
+        t[2 * i + 1] = b'0' + (i % 10) as u8;
+        i += 1;
+    }
+    t
+};
+
 /// Appends the decimal digits of `v`.
 fn push_u64(out: &mut Vec<u8>, mut v: u64) {
     let mut d = [0u8; 20];
@@ -447,26 +459,30 @@ pub fn push_sci(out: &mut Vec<u8>, x: f64) {
     // (exact for |e2| < 1700), corrected by the mantissa checks below.
     let e2 = i32::try_from((a.to_bits() >> 52) & 0x7ff).unwrap_or(1023) - 1023;
     let mut e = (e2 * 78_913) >> 18;
+    // Round half up by adding 0.5 and truncating: `f64::round` is a libm call on the x86-64
+    // baseline (no SSE4.1) and dominated the cost of a CSV row.
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let mut m = (a * pow10(6 - e)).round() as u64;
+    let scaled = |e: i32| (a * pow10(6 - e) + 0.5) as u64;
+    let mut m = scaled(e);
     if m >= 10_000_000 {
         e += 1;
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let m2 = (a * pow10(6 - e)).round() as u64;
-        m = m2.min(9_999_999);
+        m = scaled(e).min(9_999_999);
     } else if m < 1_000_000 {
         e -= 1;
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let m2 = (a * pow10(6 - e)).round() as u64;
-        m = m2.clamp(1_000_000, 9_999_999);
+        m = scaled(e).clamp(1_000_000, 9_999_999);
     }
-    // Assemble "d.dddddde[-]x" on the stack and append it in one copy.
+    // Assemble "d.dddddde[-]x" on the stack and append it in one copy; digits two at a time.
     let mut buf = [0u8; 16];
-    for i in (0..7).rev() {
-        buf[if i == 0 { 0 } else { i + 1 }] = b'0' + (m % 10) as u8;
-        m /= 10;
-    }
+    let lead = m / 1_000_000;
+    let mut rest = m % 1_000_000;
+    buf[0] = b'0' + lead as u8;
     buf[1] = b'.';
+    for pair in (0..3).rev() {
+        let k = (rest % 100) as usize * 2;
+        rest /= 100;
+        buf[2 + 2 * pair] = DIGIT_PAIRS[k];
+        buf[3 + 2 * pair] = DIGIT_PAIRS[k + 1];
+    }
     buf[8] = b'e';
     let mut n = 9;
     if e < 0 {

@@ -202,16 +202,18 @@ impl Plugin {
         }
         let mut controllers: Vec<Box<dyn CoefficientController>> = Vec::new();
         let fis_path = loaded.resolve(&cfg.controller.fis);
+        let mut spans = None;
         for _ in &platforms {
             controllers.push(match cfg.controller.mode {
                 ControllerMode::Constant => Box::new(ConstantController {
                     damp: cfg.controller.damp_level,
                     resilience: cfg.controller.resilience_level,
                 }),
-                ControllerMode::Fis => Box::new(fis_controller::FisController::load(
-                    &fis_path,
-                    &cfg.controller,
-                )?),
+                ControllerMode::Fis => {
+                    let c = fis_controller::FisController::load(&fis_path, &cfg.controller)?;
+                    spans = Some((c.level_spans(), c.declared_ranges()));
+                    Box::new(c)
+                }
             });
         }
         let log_dir = loaded.log_dir();
@@ -248,11 +250,29 @@ impl Plugin {
             ),
         )?;
         match cfg.controller.mode {
-            ControllerMode::Fis => log.event(
-                t,
-                "INFO",
-                format_args!("controller: FIS {}", fis_path.display()),
-            )?,
+            ControllerMode::Fis => {
+                log.event(
+                    t,
+                    "INFO",
+                    format_args!("controller: FIS {}", fis_path.display()),
+                )?;
+                if let Some((lv, decl)) = spans {
+                    let c = &cfg.controller;
+                    for (name, span, range, phys, unit) in [
+                        (&c.output_damping, lv[0], decl[0], c.damping_range, "N·s/m"),
+                        (&c.output_stiffness, lv[1], decl[1], c.stiffness_range, "N/m"),
+                    ] {
+                        log.event(
+                            t,
+                            "INFO",
+                            format_args!(
+                                "output '{name}' (range {range:?}, scaling {:?}): {:.4} .. {:.4} maps linearly to {} .. {} {unit} per leg",
+                                c.output_scaling, span[0], span[1], phys[0], phys[1]
+                            ),
+                        )?;
+                    }
+                }
+            }
             ControllerMode::Constant => log.event(
                 t,
                 "INFO",

@@ -136,6 +136,13 @@ pub struct PlatformState {
     pub balance: [Real; 6],
     /// Rotation matrix of the balance pose's angles (kept with `balance`).
     pub balance_rotation: Mat3,
+    /// Leg lengths at the balance pose (m), `|bal.point(p_i) − b_i|`: the rest lengths L0 of
+    /// the restoring force. Cached with `balance` (recomputed only when it or the COG moves).
+    pub rest_length: [Real; MAX_LEGS],
+    /// Pad centre at the balance pose, FRA (m) (cached with `rest_length`).
+    pub rest_pad: Vec3,
+    /// COG (definition coordinates) the cache was computed with.
+    pub rest_cog: Vec3,
     /// Time this state belongs to (s).
     pub time: Real,
     /// Alarm level per [`Quantity`].
@@ -267,6 +274,9 @@ impl Platform {
             attach_time: time,
             release_time: Real::NEG_INFINITY,
             balance_rotation: rotation(balance[3], balance[4], balance[5]),
+            rest_length: mid_length,
+            rest_pad: bal_body.point(&v3(cfg.pad_centre)),
+            rest_cog: body.cog,
             balance,
             time,
             alarms: [AlarmLevel::Normal; 3],
@@ -313,27 +323,39 @@ impl Platform {
                 *b += alpha * (p - *b);
             }
         }
-        if output.balance != input.balance {
+        let moved = output.balance != input.balance;
+        if moved {
             let b = &output.balance;
             output.balance_rotation = rotation(b[3], b[4], b[5]);
         }
+        if moved || output.rest_cog != body.cog {
+            // The balance pose (or the COG) moved: recompute the cached rest geometry.
+            let b = &output.balance;
+            let bal = BodyState {
+                position: Vec3::new(b[0], b[1], b[2]),
+                angles: Vec3::new(b[3], b[4], b[5]),
+                linvel: Vec3::zeros(),
+                angvel: Vec3::zeros(),
+                cog: body.cog,
+                rotation: output.balance_rotation,
+            };
+            for i in 0..self.legs {
+                output.rest_length[i] =
+                    (bal.point(&self.pad_joints[i]) - self.base_joints[i]).norm();
+            }
+            output.rest_pad = bal.point(&self.pad_centre);
+            output.rest_cog = body.cog;
+        }
         output.time = time;
 
-        let b = &output.balance;
-        let bal = BodyState {
-            position: Vec3::new(b[0], b[1], b[2]),
-            angles: Vec3::new(b[3], b[4], b[5]),
-            linvel: Vec3::zeros(),
-            angvel: Vec3::zeros(),
-            cog: body.cog,
-            rotation: output.balance_rotation,
-        };
         let (dev, vel) = if ctrl_cfg.deviation == DeviationKind::Rotation {
-            (body.angles - bal.angles, body.angvel)
+            let b = &output.balance;
+            (body.angles - Vec3::new(b[3], b[4], b[5]), body.angvel)
         } else {
+            let r = body.lever(&self.pad_centre);
             (
-                body.point(&self.pad_centre) - bal.point(&self.pad_centre),
-                body.point_velocity(&self.pad_centre),
+                body.position + r - output.rest_pad,
+                body.linvel + body.angvel.cross(&r),
             )
         };
         let fi = fuzzy_inputs(ctrl_cfg, &dev, &vel);
@@ -369,7 +391,7 @@ impl Platform {
             let len = d.norm();
             let u = d / len;
             let ldot = u.dot(&v);
-            let l0 = (bal.point(p) - self.base_joints[i]).norm();
+            let l0 = output.rest_length[i];
             let mut f = -k * (len - l0) - c * ldot;
             if self.friction_force > 0.0 {
                 f -= self.friction_force * (ldot / self.friction_velocity).tanh();

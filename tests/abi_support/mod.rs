@@ -183,19 +183,59 @@ pub fn set_env(key: &str, value: &Path) {
     unsafe { std::env::set_var(key, value) };
 }
 
+/// Removes an environment variable (tests hold [`serial`]).
+pub fn remove_env(key: &str) {
+    // SAFETY: as in `set_env`.
+    unsafe { std::env::remove_var(key) };
+}
+
+/// Changes the working directory until dropped (tests hold [`serial`]).
+pub struct CwdGuard(PathBuf);
+
+impl CwdGuard {
+    /// Enters `dir`.
+    pub fn enter(dir: &Path) -> Self {
+        let old = std::env::current_dir().unwrap();
+        std::env::set_current_dir(dir).unwrap();
+        Self(old)
+    }
+}
+
+impl Drop for CwdGuard {
+    fn drop(&mut self) {
+        let _ = std::env::set_current_dir(&self.0);
+    }
+}
+
 /// The repository root.
 pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The newest file in `dir` whose name ends with `suffix`.
+/// The run number `n` of a log file `<prefix>-<UTC>-p<pid>-<n>.<ext>` (0 if none).
+fn run_number(p: &Path) -> u64 {
+    let name = p.file_name().unwrap_or_default().to_string_lossy();
+    let stem = name.split('.').next().unwrap_or("");
+    stem.rsplit('-')
+        .next()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0)
+}
+
+/// The newest file in `dir` whose name ends with `suffix`: the highest run number (runs of
+/// this process count up), then the latest modification time.
 pub fn newest(dir: &Path, suffix: &str) -> Option<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
         .ok()?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.to_string_lossy().ends_with(suffix))
         .collect();
-    v.sort_by_key(|p| std::fs::metadata(p).and_then(|m| m.modified()).ok());
+    v.sort_by_key(|p| {
+        (
+            run_number(p),
+            std::fs::metadata(p).and_then(|m| m.modified()).ok(),
+        )
+    });
     v.pop()
 }
 

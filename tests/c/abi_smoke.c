@@ -1,6 +1,7 @@
 /* C caller of USER_FORCE, compiled with gcc -Wall -Wextra -Werror against
  * include/user_force.h and linked to the built cdylib (tests/abi_c.rs).
- * Expects FUZZYMOOR_CONFIG to name a valid configuration with one structure.
+ * Expects FUZZYMOOR_CONFIG to name a valid configuration with one structure. With arguments
+ * (e.g. "/nowind RUN.DAT", like aqwa.exe) it only runs MODE 0 and MODE 99.
  * Prints "N passed, M failed" and exits non-zero on any failure. */
 #include <math.h>
 #include <stdio.h>
@@ -46,8 +47,18 @@ static int all_zero(void) {
     return 1;
 }
 
-int main(void) {
+int main(int argc, char **argv) {
     memcpy(position, cog, sizeof cog);
+    (void)argv;
+    if (argc > 1) {
+        /* Started like "aqwa.exe /nowind RUN.DAT": MODE 0 and MODE 99 only, so the test can
+         * check where the configuration was found (beside the .DAT on the command line). */
+        int32_t e0 = call(0, 0, 0.0f);
+        printf("MODE 0 ERRORFLAG = %d\n", (int)e0);
+        int32_t e99 = call(99, 0, 0.0f);
+        printf("MODE 99 ERRORFLAG = %d\n", (int)e99);
+        return e0 == UF_OK && e99 == UF_OK ? 0 : 1;
+    }
     int32_t e = call(0, 0, 0.0f);
     CHECK(e == UF_OK, "MODE 0 returned %d", (int)e);
     CHECK(all_zero(), "MODE 0 zeroes FORCE and ADDMASS");

@@ -769,6 +769,27 @@ mod tests {
     use super::*;
 
     #[test]
+    fn euler_angles_rotate_about_fixed_axes_rx_first() {
+        use std::f64::consts::FRAC_PI_2;
+        // RX = 90° then RZ = 90° (fixed axes): body z → −y (RX) → +x (RZ).
+        let r = rotation(FRAC_PI_2, 0.0, FRAC_PI_2);
+        let z = r * Vector3::z();
+        assert!((z - Vector3::x()).norm() < 1e-12, "{z}");
+        // Columns are the body axes in FRA: body x → +y under RZ = 90°.
+        let r = rotation(0.0, 0.0, FRAC_PI_2);
+        assert!((r.column(0) - Vector3::y()).norm() < 1e-12);
+        // RY = 90°: body x → −z (right-handed about +y).
+        let r = rotation(0.0, FRAC_PI_2, 0.0);
+        assert!((r * Vector3::x() + Vector3::z()).norm() < 1e-12);
+        // A point's velocity includes ω × arm.
+        let mut v = Vector6::zeros();
+        v[5] = 0.1;
+        let k = Kinematics::new(&Vector6::zeros(), &v);
+        let (_, vp, _) = k.point(&Vector3::new(100.0, 0.0, 0.0));
+        assert!((vp - Vector3::new(0.0, 10.0, 0.0)).norm() < 1e-12);
+    }
+
+    #[test]
     fn hmpe_fit_hits_both_points() {
         let t = |e: f64| HMPE_C1 * e + HMPE_C2 * e * e;
         assert!((t(0.02) - 0.5).abs() < 1e-12);

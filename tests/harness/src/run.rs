@@ -106,7 +106,8 @@ pub fn plugin_path(case: &Case, opts: &RunOptions) -> anyhow::Result<PathBuf> {
 ///
 /// `passive`: `plugin.passive_config` when that file exists; otherwise the active configuration with
 /// I_CONTROL(1) = 2 (our plugin's "constant coefficients" override, plugin README).
-fn plugin_config(case: &Case, mode: Mode) -> anyhow::Result<(PathBuf, [i32; 100])> {
+/// Both configurations `null` (a library other than ours): no `FUZZYMOOR_CONFIG`, I_CONTROL as given.
+fn plugin_config(case: &Case, mode: Mode) -> anyhow::Result<(Option<PathBuf>, [i32; 100])> {
     let mut ic = [0i32; 100];
     for (d, s) in ic.iter_mut().zip(&case.plugin.i_control) {
         *d = *s;
@@ -117,19 +118,17 @@ fn plugin_config(case: &Case, mode: Mode) -> anyhow::Result<(PathBuf, [i32; 100]
         _ => match case.plugin.passive_config.as_ref().map(|p| case.resolve(p)) {
             Some(p) if p.exists() => Some(p),
             _ => {
-                if ic[0] == 0 {
+                if active.is_some() && ic[0] == 0 {
                     ic[0] = 2;
                 }
                 active
             }
         },
     };
-    let path =
-        path.context("plugin.active_config is null: the plugin modes need a configuration")?;
-    if !path.exists() {
+    if let Some(p) = path.as_ref().filter(|p| !p.exists()) {
         anyhow::bail!(
             "plugin configuration {} (mode {mode}) does not exist",
-            path.display()
+            p.display()
         );
     }
     Ok((path, ic))
@@ -247,22 +246,24 @@ pub fn run_mode(
         for (d, s) in host.r_control.iter_mut().zip(&case.plugin.r_control) {
             *d = *s;
         }
-        host.env.push((
-            crate::host::CONFIG_ENV.to_string(),
-            config.display().to_string(),
-        ));
+        if let Some(c) = &config {
+            host.env
+                .push((crate::host::CONFIG_ENV.to_string(), c.display().to_string()));
+        }
         let result = sim.run(&mut host, &mut observer);
+        // Where our plugin logs (nothing for a library without a configuration).
+        let log = config.as_deref().map(plugin_log::log_location).transpose();
+        let stem = format!("{}_{}", sea.file_stem(), mode);
         if result.is_err() {
             // AQWA stops without MODE 99; keep the plugin's event log (it names the cause) with the
             // outputs, or discard it when there are none.
-            if let Ok((dir, prefix)) = plugin_log::log_location(&config) {
+            if let Ok(Some((dir, prefix))) = &log {
                 match out {
                     Some(o) => {
-                        let stem = format!("{}_{}", sea.file_stem(), mode);
-                        let _ = plugin_log::collect(&dir, &prefix, o, &stem);
+                        let _ = plugin_log::collect(dir, prefix, o, &stem);
                     }
                     None => {
-                        plugin_log::discard(&dir, &prefix);
+                        plugin_log::discard(dir, prefix);
                     }
                 }
             }
@@ -276,20 +277,20 @@ pub fn run_mode(
         rec.plugin_calls = host.counts().total();
         // Collect the plugin's log while `host` still holds the session lock (no other run can
         // start a newer log in this process meanwhile).
-        let (dir, prefix) = plugin_log::log_location(&config)?;
-        if let Some(out) = out {
-            let stem = format!("{}_{}", sea.file_stem(), mode);
-            let moved = plugin_log::collect(&dir, &prefix, out, &stem)?;
-            let step_csv = out.join(format!("{stem}_plugin.csv"));
-            if moved.contains(&step_csv) {
-                rec.platforms = plugin_log::summarise(&step_csv)?;
+        if let Some((dir, prefix)) = log? {
+            if let Some(out) = out {
+                let moved = plugin_log::collect(&dir, &prefix, out, &stem)?;
+                let step_csv = out.join(format!("{stem}_plugin.csv"));
+                if moved.contains(&step_csv) {
+                    rec.platforms = plugin_log::summarise(&step_csv)?;
+                }
+                rec.plugin_files = moved
+                    .iter()
+                    .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+                    .collect();
+            } else {
+                plugin_log::discard(&dir, &prefix);
             }
-            rec.plugin_files = moved
-                .iter()
-                .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
-                .collect();
-        } else {
-            plugin_log::discard(&dir, &prefix);
         }
         drop(host);
     } else {
@@ -388,7 +389,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> anyhow::Result<CaseResult> {
         b.finish_and_clear();
     }
     if let Some(o) = out {
-        report::write_summary(&o.join("summary.json"), &case.name, &summaries)?;
+        report::write_summary(&o.join("summary.json"), &case, &summaries)?;
     }
     let table = report::table(&summaries);
     Ok(CaseResult {
@@ -406,15 +407,16 @@ mod tests {
     fn plugin_configs_per_mode() {
         let mut case = Case::default_case();
         let (active, ic) = plugin_config(&case, Mode::Active).unwrap();
+        let active = active.unwrap();
         assert!(active.ends_with("fis/lng_berth.json"));
         assert_eq!(ic, [0; 100]);
         let (passive, ic) = plugin_config(&case, Mode::Passive).unwrap();
-        assert!(passive.ends_with("fis/lng_berth_passive.json"));
+        assert!(passive.unwrap().ends_with("fis/lng_berth_passive.json"));
         assert_eq!(ic[0], 0);
         // Without a passive configuration: the active one in constant mode (I_CONTROL(1) = 2).
         case.plugin.passive_config = Some(PathBuf::from("fis/does_not_exist.json"));
         let (p, ic) = plugin_config(&case, Mode::Passive).unwrap();
-        assert_eq!((p, ic[0]), (active.clone(), 2));
+        assert_eq!((p, ic[0]), (Some(active.clone()), 2));
         // A user's own I_CONTROL(1) is kept.
         case.plugin.i_control = vec![1, 5];
         let (_, ic) = plugin_config(&case, Mode::Passive).unwrap();

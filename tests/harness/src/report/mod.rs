@@ -241,6 +241,8 @@ pub struct SeaStateSummary {
     pub gamma: f64,
     /// Heading (deg).
     pub heading: f64,
+    /// RNG seed of the wave phases.
+    pub seed: u64,
     /// Per mode, per DOF statistics of the COG motion.
     pub modes: BTreeMap<String, BTreeMap<String, Stats>>,
     /// Per mode, statistics of the manifold displacement (x, y, z in m).
@@ -296,6 +298,7 @@ pub fn summarise(
         tp: sea.tp,
         gamma: sea.gamma,
         heading: sea.heading,
+        seed: sea.seed,
         modes: BTreeMap::new(),
         manifold: BTreeMap::new(),
         pianc: BTreeMap::new(),
@@ -355,15 +358,25 @@ pub fn summarise(
     s
 }
 
-/// Writes `summary.json` = `{"case": …, "sea_states": [...]}`.
-pub fn write_summary(path: &Path, case_name: &str, seas: &[SeaStateSummary]) -> anyhow::Result<()> {
+/// Writes `summary.json` = `{"case": name, "duration": s, "dt": s, "transient": s, "sea_states": [...]}`.
+pub fn write_summary(
+    path: &Path,
+    case: &crate::case::Case,
+    seas: &[SeaStateSummary],
+) -> anyhow::Result<()> {
     #[derive(Serialize)]
     struct Top<'a> {
         case: &'a str,
+        duration: f64,
+        dt: f64,
+        transient: f64,
         sea_states: &'a [SeaStateSummary],
     }
     let text = serde_json::to_string_pretty(&Top {
-        case: case_name,
+        case: &case.name,
+        duration: case.duration,
+        dt: case.dt,
+        transient: case.transient,
         sea_states: seas,
     })?;
     std::fs::write(path, text + "\n")

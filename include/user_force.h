@@ -28,14 +28,16 @@
  * MODE 99 : write the summary, flush and release. Benign (0) when not initialised.
  *
  * Outputs: every call writes ERRORFLAG and overwrites all 6*NSTRUC FORCE and 36*NSTRUC
- * ADDMASS entries (zeros on any error, MODE 0 and 99 included) — as soon as NSTRUC, FORCE and
- * ADDMASS themselves are valid. NULL policy: every pointer is checked; if ERRORFLAG is NULL the
- * call does nothing; if NSTRUC, FORCE or ADDMASS is NULL (or NSTRUC is out of range) the
- * outputs cannot be sized and are left untouched. Panics never cross the boundary: they are
- * caught, logged, and reported as UF_PANIC with zeroed outputs; MODE 1 then returns
- * UF_INIT_FAILED until a new MODE 0. Messages for every error go to the run's event log
- * (or, before a log exists, to fuzzymoor-fallback.log in $FUZZYMOOR_LOG_DIR or the working
- * directory).
+ * ADDMASS entries (zeros on any error, MODE 0 and 99 included) — as soon as NSTRUC and the
+ * output itself are valid (FORCE and ADDMASS are zeroed independently). NULL policy: at MODE 0
+ * and 1 all 13 pointers must be non-NULL (UF_NULL_POINTER otherwise); if ERRORFLAG is NULL the
+ * call does nothing; if NSTRUC is NULL or out of range the outputs cannot be sized and are
+ * left untouched. MODE 99 needs only MODE and ERRORFLAG. I_CONTROL/R_CONTROL are read only at
+ * MODE 0. An unknown MODE is rejected (UF_UNKNOWN_MODE) without ending the run. Panics
+ * never cross the boundary: they are caught, logged, and reported as UF_PANIC with zeroed
+ * outputs; MODE 1 then returns UF_INIT_FAILED until a new MODE 0. Messages for every error
+ * go to the run's event log (or, before a log exists, to fuzzymoor-fallback.log in
+ * $FUZZYMOOR_LOG_DIR or the working directory). $FUZZYMOOR_LOG_DIR, when set, also replaces the configuration's log.dir.
  */
 #ifndef FUZZYMOOR_USER_FORCE_H
 #define FUZZYMOOR_USER_FORCE_H
@@ -77,7 +79,7 @@ extern "C" {
 #define UF_NULL_POINTER 301
 /** NSTRUC <= 0 or above the supported limit (100). */
 #define UF_BAD_NSTRUC 302
-/** NaN or Inf in TIME, TIMESTEP, POSITION, VELOCITY, COG or R_CONTROL. */
+/** NaN or Inf in TIME, TIMESTEP, POSITION, VELOCITY, COG (or R_CONTROL at MODE 0). */
 #define UF_NON_FINITE_INPUT 303
 /** MODE 1 before MODE 0 (or after MODE 99). */
 #define UF_NOT_INITIALISED 304

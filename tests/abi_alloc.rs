@@ -101,6 +101,14 @@ fn mode1_allocates_nothing() {
         text.contains("unit u2 = platform '#2'"),
         "2 platforms: {text}"
     );
+    // The coefficient mapping in use: the 5x5 centroid's attained span onto c_min..c_max.
+    assert!(
+        text.contains(
+            "output 'Damp' (range [0.0, 1.0], output_scaling \"attained\"): 0.0800 .. 0.9200 \
+             maps linearly to 5000 .. 100000 N·s/m per leg"
+        ),
+        "{text}"
+    );
     let mut m = abi_support::Call::new(1, &cogs);
     let mut errors = 0;
     COUNTING.with(|f| f.set(true));

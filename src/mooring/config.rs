@@ -314,6 +314,17 @@ pub enum OutputScaling {
     Range,
 }
 
+impl OutputScaling {
+    /// The configuration's spelling (`"attained"`, `"range"`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Attained => "attained",
+            Self::Range => "range",
+        }
+    }
+}
+
 /// Which deviation of the pad feeds the SD input.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -390,11 +401,11 @@ impl Default for ControllerConfig {
             // rate = 1 at 0.3 m/s pad speed with the default 0.6 m excursion (PIANC 1995
             // velocity criteria 0.3–0.6 m/s, hydro-model.md §4.1): 0.6 m / 0.3 m/s = 2 s.
             rate_time_scale: 2.0,
-            // Sized for the default hexapod (Σu_y² = 5.02 along the pad normal) and the 300 kN
-            // pad (hydro-model.md §4.2): k_max·5.02·0.6 m = 196 kN = 65 % of the capacity at
-            // SD = 1, below the 70 % alarm; c_max·5.02·0.3 m/s = 90 kN. See fis/lng_berth.json.
-            damping_range: [5.0e3, 6.0e4],
-            stiffness_range: [1.0e4, 6.5e4],
+            // Sized for the default hexapod (Σu_n² = 3.02 along the pad normal) and the 300 kN
+            // pad (hydro-model.md §4.2): k_max·3.02·0.6 m = 190 kN = 63 % of the capacity at
+            // SD = 1, below the 70 % alarm; c_max·3.02·0.3 m/s = 91 kN. See fis/lng_berth.json.
+            damping_range: [5.0e3, 1.0e5],
+            stiffness_range: [1.0e4, 1.05e5],
         }
     }
 }
@@ -568,7 +579,11 @@ fn default_pad_radius() -> f64 {
     1.2
 }
 fn default_base_radius() -> f64 {
-    2.0
+    // 3.8 m with the 1.2 m pad circle and 3 m height inclines the legs 45° to the pad normal:
+    // Σu_n² = 3.02, Σu_t² = 1.49 per tangential axis, so the pad is held in surge and heave
+    // with half its sway stiffness, the surge : sway ratio of conventional lines (hydro-model.md
+    // §3.2: 3 MN/m : 6 MN/m); real units restrain in three axes (§4.2).
+    3.8
 }
 fn default_spread() -> f64 {
     20.0
@@ -577,10 +592,10 @@ fn default_stroke() -> f64 {
     0.75
 }
 fn default_leg_capacity() -> f64 {
-    // Default hexapod, k_max = 65 kN/m at the 0.75 m stroke limit: 49 kN, plus c_max =
-    // 60 kN·s/m at 0.3 m/s × 0.914 (leg cosine): 16 kN → 65 kN peak; 100 kN leaves margin and
-    // 6 legs (548 kN along the normal) exceed the 300 kN pad, so the pad, not a leg, limits.
-    1.0e5
+    // Default hexapod, k_max = 105 kN/m at the 0.75 m stroke limit: 79 kN, plus c_max =
+    // 100 kN·s/m at 0.3 m/s × 0.709 (leg cosine): 21 kN → 100 kN peak; 120 kN leaves margin and
+    // 6 legs (510 kN along the normal) exceed the 300 kN pad, so the pad, not a leg, limits.
+    1.2e5
 }
 fn default_moving_mass() -> f64 {
     // Assumption (no source found): upper platform + pad of a 300 kN unit, 10 t.

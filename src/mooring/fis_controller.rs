@@ -98,10 +98,7 @@ impl FisController {
             let rate_r = fis.inputs()[rate_index].range;
             let spans = c.attained_spans(sd_r, rate_r);
             // A (nearly) constant output has no span to stretch: keep the declared range.
-            for (span, declared) in [
-                (spans[0], &mut c.damp_range),
-                (spans[1], &mut c.res_range),
-            ] {
+            for (span, declared) in [(spans[0], &mut c.damp_range), (spans[1], &mut c.res_range)] {
                 if span[1] - span[0] > 1e-6 * (declared[1] - declared[0]) {
                     *declared = span;
                 }
@@ -124,7 +121,11 @@ impl FisController {
             for j in 0..SPAN_GRID {
                 self.inputs[self.sd_index] = at(sd, i);
                 self.inputs[self.rate_index] = at(rate, j);
-                if self.evaluator.eval(&self.inputs, &mut self.outputs).is_err() {
+                if self
+                    .evaluator
+                    .eval(&self.inputs, &mut self.outputs)
+                    .is_err()
+                {
                     continue;
                 }
                 for (k, idx) in [self.damp_index, self.res_index].into_iter().enumerate() {
@@ -172,5 +173,43 @@ impl CoefficientController for FisController {
             });
         }
         Ok([normalise(d, self.damp_range), normalise(r, self.res_range)])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped(scaling: OutputScaling) -> FisController {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fis/active_mooring_5x5.fis");
+        let cfg = ControllerConfig {
+            output_scaling: scaling,
+            ..ControllerConfig::default()
+        };
+        FisController::load(&path, &cfg).unwrap()
+    }
+
+    #[test]
+    fn attained_scaling_makes_the_level_extremes_reachable() {
+        // fis/README.md: centroid end effects keep the 5x5 outputs in about [0.08, 0.92].
+        let mut c = shipped(OutputScaling::Attained);
+        for span in c.level_spans() {
+            assert!(
+                (span[0] - 0.08).abs() < 2e-3 && (span[1] - 0.92).abs() < 2e-3,
+                "{span:?}"
+            );
+        }
+        assert_eq!(c.declared_ranges(), [[0.0, 1.0]; 2]);
+        // At rest and far out, moving away fast, the levels reach 0 and 1.
+        let low = c.levels(0, 0.0, -1.0).unwrap();
+        let high = c.levels(0, 1.5, 1.0).unwrap();
+        assert!(low.iter().all(|l| *l < 1e-9), "{low:?}");
+        assert!(high.iter().all(|l| *l > 1.0 - 1e-9), "{high:?}");
+        // The declared-range mapping cannot get there.
+        let mut r = shipped(OutputScaling::Range);
+        assert_eq!(r.level_spans(), [[0.0, 1.0]; 2]);
+        let low = r.levels(0, 0.0, -1.0).unwrap();
+        assert!(low.iter().all(|l| (*l - 0.08).abs() < 2e-3), "{low:?}");
     }
 }

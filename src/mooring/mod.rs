@@ -260,14 +260,20 @@ impl Plugin {
                     let c = &cfg.controller;
                     for (name, span, range, phys, unit) in [
                         (&c.output_damping, lv[0], decl[0], c.damping_range, "N·s/m"),
-                        (&c.output_stiffness, lv[1], decl[1], c.stiffness_range, "N/m"),
+                        (
+                            &c.output_stiffness,
+                            lv[1],
+                            decl[1],
+                            c.stiffness_range,
+                            "N/m",
+                        ),
                     ] {
                         log.event(
                             t,
                             "INFO",
                             format_args!(
-                                "output '{name}' (range {range:?}, scaling {:?}): {:.4} .. {:.4} maps linearly to {} .. {} {unit} per leg",
-                                c.output_scaling, span[0], span[1], phys[0], phys[1]
+                                "output '{name}' (range {range:?}, output_scaling \"{}\"): {:.4} .. {:.4} maps linearly to {} .. {} {unit} per leg",
+                                c.output_scaling.name(), span[0], span[1], phys[0], phys[1]
                             ),
                         )?;
                     }

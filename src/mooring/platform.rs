@@ -373,7 +373,12 @@ impl Platform {
         }
         res.ramp = if settings.ramp_time > 0.0 {
             let s = ((time - output.attach_time) / settings.ramp_time).clamp(0.0, 1.0);
-            0.5 * (1.0 - (std::f64::consts::PI * s).cos())
+            if s < 1.0 {
+                0.5 * (1.0 - (std::f64::consts::PI * s).cos())
+            } else {
+                // The ramp is complete: the same value (cos π = −1 exactly) without the cos.
+                1.0
+            }
         } else {
             1.0
         };
@@ -638,9 +643,9 @@ mod tests {
 
     #[test]
     fn holding_capacity_releases_the_pad() {
-        // 50 kN suction: the restoring pull at 0.3 m of sway (≈ 5.02·37.5 kN/m·0.3 m ≈ 56 kN)
-        // exceeds it.
-        let (c, p, s) = with("\"ramp_time\":0,", ",\"pad\":{\"normal_capacity\":5e4}");
+        // 40 kN suction: the restoring pull at 0.3 m of sway (≈ 3.02·57.5 kN/m·0.3 m ≈ 52 kN,
+        // default hexapod and level 0.5) exceeds it.
+        let (c, p, s) = with("\"ramp_time\":0,", ",\"pad\":{\"normal_capacity\":4e4}");
         let (st, r) = eval(&c, &p, &s, &sway(-0.3), 1.0);
         assert_eq!(
             r.released_by,

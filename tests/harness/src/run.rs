@@ -15,6 +15,10 @@ use crate::report::{self, ModeRecord, SeaStateSummary, plugin_log};
 use crate::solver::{ExternalForce, SimConfig, Simulation, StepRecord};
 use crate::waves::{self, WaveInput};
 
+/// Environment variable our plugin reads for its log folder (overrides the configuration's
+/// `log.dir`; root `src/mooring/config.rs`, plugin README "Log files").
+pub const LOG_DIR_ENV: &str = "FUZZYMOOR_LOG_DIR";
+
 /// Command-line overrides of a case.
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
@@ -246,13 +250,26 @@ pub fn run_mode(
         for (d, s) in host.r_control.iter_mut().zip(&case.plugin.r_control) {
             *d = *s;
         }
+        // Our plugin writes its logs where `FUZZYMOOR_LOG_DIR` says (it overrides the
+        // configuration's `log.dir`, root src/mooring/config.rs): the run's output folder, or a
+        // per-process temporary folder when no files are kept, never the configuration's folder
+        // (fis/ is source tree).
+        let log_dir = match out {
+            Some(o) => o.to_path_buf(),
+            None => std::env::temp_dir().join(format!("aqwa-harness-{}", std::process::id())),
+        };
         if let Some(c) = &config {
             host.env
                 .push((crate::host::CONFIG_ENV.to_string(), c.display().to_string()));
+            host.env
+                .push((LOG_DIR_ENV.to_string(), log_dir.display().to_string()));
         }
         let result = sim.run(&mut host, &mut observer);
         // Where our plugin logs (nothing for a library without a configuration).
-        let log = config.as_deref().map(plugin_log::log_location).transpose();
+        let log = config
+            .as_deref()
+            .map(|c| plugin_log::log_location(c).map(|(_, prefix)| (log_dir.clone(), prefix)))
+            .transpose();
         let stem = format!("{}_{}", sea.file_stem(), mode);
         if result.is_err() {
             // AQWA stops without MODE 99; keep the plugin's event log (it names the cause) with the

@@ -69,7 +69,8 @@ fn default_case_runs_all_modes_and_writes_every_output() {
                 .unwrap()
                 > 0.0
         );
-        // Conventional: 16 lines and 4 fenders reported; plugin modes: 2 platforms from its log.
+        // Conventional: 16 lines and 4 fenders reported; plugin modes: the default berth's 6 platform
+        // units (tests/harness/cases/six_units/) from the plugin's log.
         assert_eq!(
             s["moorings"]["conventional"]["lines"]
                 .as_object()
@@ -84,7 +85,16 @@ fn default_case_runs_all_modes_and_writes_every_output() {
                 .len(),
             4
         );
-        assert_eq!(s["platforms"]["active"].as_array().unwrap().len(), 2);
+        for mode in ["passive", "active"] {
+            let units = s["platforms"][mode].as_array().unwrap();
+            assert_eq!(units.len(), 6, "{name} {mode}");
+            // The default berth holds the ship: no pad releases, the hull stays off the quay.
+            for u in units {
+                assert_eq!(u["detached_steps"].as_u64(), Some(0), "{name} {mode} {u}");
+            }
+            let gap = s["quay"][mode]["min_gap"].as_f64().unwrap();
+            assert!(gap > 0.0, "{name} {mode}: quay gap {gap} m");
+        }
         // Fenders keep the hull off the quay (3 m stand-off, ≈ 2.5 m fenders).
         let gap = s["quay"]["conventional"]["min_gap"].as_f64().unwrap();
         assert!(

@@ -177,6 +177,14 @@ impl MooringCase {
     }
 }
 
+/// Default `FUZZYMOOR_CONFIG` of the active mode (workspace-relative): six platform units sized for
+/// both default sea states (the sizing and its sources are in the file's `notes`). The two-unit berth
+/// of the seed paper, `fis/lng_berth.json`, cannot hold the ship at H4% 1.8 m with pads in the
+/// hydro-model.md §4.2 ranges (`tests/harness/cases/two_units.json` shows it).
+pub const DEFAULT_ACTIVE_CONFIG: &str = "tests/harness/cases/six_units/active.json";
+/// Default `FUZZYMOOR_CONFIG` of the passive mode: the same six units at constant mid-range levels.
+pub const DEFAULT_PASSIVE_CONFIG: &str = "tests/harness/cases/six_units/passive.json";
+
 /// The `USER_FORCE` library and its per-mode configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -197,8 +205,8 @@ impl Default for PluginCase {
     fn default() -> Self {
         Self {
             path: None,
-            passive_config: Some(PathBuf::from("fis/lng_berth_passive.json")),
-            active_config: Some(PathBuf::from("fis/lng_berth.json")),
+            passive_config: Some(PathBuf::from(DEFAULT_PASSIVE_CONFIG)),
+            active_config: Some(PathBuf::from(DEFAULT_ACTIVE_CONFIG)),
             i_control: Vec::new(),
             r_control: Vec::new(),
         }
@@ -317,9 +325,11 @@ impl std::error::Error for CaseError {}
 impl Case {
     /// The built-in default: the seed paper's LNG carrier (Table 1) at its berth, port side to the quay,
     /// beam seas (heading 90°), H4% = 0.8 m and 1.8 m (seed §4.3) with Tp = 9 s and γ = 3.3 (the
-    /// hydro-model.md §5.3 reference condition), all four modes, 1800 s per run at Δt = 0.1 s (several
-    /// slow-drift cycles; the whole default run takes a few seconds in release mode), statistics after
-    /// a 60 s start transient (the plugin ramps its forces in over 20 s, `fis/lng_berth.json`).
+    /// hydro-model.md §5.3 reference condition), all four modes, 2400 s per run at Δt = 0.1 s,
+    /// statistics after a 300 s start transient: three slow-drift sway periods of the platform berth
+    /// (~100 s, measured; the ship settles onto its mean drift offset in that time, and a 60 s window
+    /// inflated the passive sway significant amplitude by ~5 %), leaving 2100 s ≈ 20 slow-drift
+    /// cycles for the statistics. The whole default run takes ~5 s in release mode.
     pub fn default_case() -> Self {
         let sea = |h4: f64| SeaState {
             name: format!("h4-{h4}m"),
@@ -331,7 +341,7 @@ impl Case {
         };
         Self {
             name: "LNG carrier at berth, beam seas (seed paper §4.2–4.3)".into(),
-            duration: 1800.0,
+            duration: 2400.0,
             dt: 0.1,
             kernel_length: 120.0,
             modes: Mode::ALL.to_vec(),
@@ -339,7 +349,7 @@ impl Case {
             // Liquid manifold: midship, on deck (z = 27 − 12 = 15 m above the waterline, seed Table 1)
             // plus ~2 m of manifold platform, 5 m inboard of the port side.
             manifold: [0.0, 20.0, 17.0],
-            transient: 60.0,
+            transient: 300.0,
             moorings: MooringCase::default(),
             plugin: PluginCase::default(),
             limits: Limits::default(),

@@ -425,10 +425,14 @@ mod tests {
         let mut case = Case::default_case();
         let (active, ic) = plugin_config(&case, Mode::Active).unwrap();
         let active = active.unwrap();
-        assert!(active.ends_with("fis/lng_berth.json"));
+        assert!(active.ends_with(crate::case::DEFAULT_ACTIVE_CONFIG));
         assert_eq!(ic, [0; 100]);
         let (passive, ic) = plugin_config(&case, Mode::Passive).unwrap();
-        assert!(passive.unwrap().ends_with("fis/lng_berth_passive.json"));
+        assert!(
+            passive
+                .unwrap()
+                .ends_with(crate::case::DEFAULT_PASSIVE_CONFIG)
+        );
         assert_eq!(ic[0], 0);
         // Without a passive configuration: the active one in constant mode (I_CONTROL(1) = 2).
         case.plugin.passive_config = Some(PathBuf::from("fis/does_not_exist.json"));

@@ -205,7 +205,8 @@ fn passive_and_active_differ_and_use_their_configs() {
             .iter()
             .any(|f| f == &format!("{}_active_plugin.csv", sea.file_stem()))
     );
-    assert_eq!(p.platforms.len(), 2);
+    // The default berth: six units (tests/harness/cases/six_units/).
+    assert_eq!(p.platforms.len(), 6);
     assert!(
         p.platforms
             .iter()
@@ -324,4 +325,58 @@ fn plugin_error_numbers_stop_the_run() {
         msg.contains("USER_FORCE DLL ERROR NUMBER 900 (MODE 1, STAGE 1, TIME 0 s)"),
         "{msg}"
     );
+}
+
+/// The plugin's logs never land beside its configuration (for the shipped berth that is source
+/// tree): the harness points `FUZZYMOOR_LOG_DIR` at the output folder, or at a temporary folder that
+/// it empties of that run's files when none are kept.
+#[test]
+fn plugin_logs_go_to_the_output_folder_not_the_config_folder() {
+    let m = model();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let cfg_dir = out_dir("logdir_cfg");
+    let out = out_dir("logdir_out");
+    let mut case = active_case();
+    for (mode, src) in [
+        ("passive", aqwa_harness::case::DEFAULT_PASSIVE_CONFIG),
+        ("active", aqwa_harness::case::DEFAULT_ACTIVE_CONFIG),
+    ] {
+        let text = std::fs::read_to_string(root.join(src)).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        // The FIS stays where it is; the copy's log.dir is "." = the copy's folder.
+        let fis = root.join("fis/active_mooring_5x5.fis");
+        v["controller"]["fis"] = serde_json::Value::from(fis.display().to_string());
+        assert_eq!(v["log"]["dir"], ".");
+        let dst = cfg_dir.join(format!("{mode}.json"));
+        std::fs::write(&dst, v.to_string()).unwrap();
+        if mode == "passive" {
+            case.plugin.passive_config = Some(dst);
+        } else {
+            case.plugin.active_config = Some(dst);
+        }
+    }
+    let sea = case.sea_states[0].clone();
+    for mode in [Mode::Passive, Mode::Active] {
+        for keep in [None, Some(out.as_path())] {
+            let r = run_mode(m, &case, &sea, mode, 5.0, Some(plugin()), keep, &mut |_| {}).unwrap();
+            assert_eq!(r.plugin_calls, 102);
+            let mut names: Vec<String> = std::fs::read_dir(&cfg_dir)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            names.sort();
+            assert_eq!(
+                names,
+                ["active.json", "passive.json"],
+                "{mode}, out {keep:?}"
+            );
+        }
+    }
+    let stem = sea.file_stem();
+    for mode in ["passive", "active"] {
+        for ext in ["csv", "events.log"] {
+            let f = out.join(format!("{stem}_{mode}_plugin.{ext}"));
+            assert!(f.is_file(), "{} missing", f.display());
+        }
+    }
 }

@@ -1,7 +1,8 @@
 //! The plugin's step log: where our `USER_FORCE` writes it, and what the harness reads from it.
 //!
-//! Our plugin (root `src/mooring/log.rs`, `src/mooring/config.rs`) writes into the configuration's
-//! `log.dir` (default `.`, relative to the configuration file's folder) the files
+//! Our plugin (root `src/mooring/log.rs`, `src/mooring/config.rs`) writes into `FUZZYMOOR_LOG_DIR`
+//! when set, else into the configuration's `log.dir` (default `.`, relative to the configuration
+//! file's folder), the files
 //! `<prefix>-<UTC>-p<pid>-<n>.{events.log,csv,diag.csv}` (`prefix` default `fuzzymoor`), `n` counting
 //! runs within the process. After a plugin mode the harness picks this process's newest run (largest
 //! `n` for its pid), moves the files into the output folder as `<stem>_plugin.{csv,events.log,diag.csv}`
@@ -37,7 +38,9 @@ pub struct PlatformSummary {
     pub rows: usize,
 }
 
-/// Where a configuration's logs go: (folder, prefix), read from its `log.dir` / `log.prefix`.
+/// Where a configuration's logs go without `FUZZYMOOR_LOG_DIR`: (folder, prefix), read from its
+/// `log.dir` / `log.prefix`. The harness itself always sets `FUZZYMOOR_LOG_DIR`
+/// ([`crate::run::LOG_DIR_ENV`]) and uses only the prefix from here.
 pub fn log_location(config: &Path) -> anyhow::Result<(PathBuf, String)> {
     let text = std::fs::read_to_string(config).map_err(|e| {
         anyhow::anyhow!("cannot read plugin configuration {}: {e}", config.display())

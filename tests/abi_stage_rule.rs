@@ -1,7 +1,8 @@
 //! The stage rule through the real cdylib (issue #3): controller memory (pad attachment,
 //! alarms, balance filter, log rows) is committed only by STAGE 1 at a new TIME. Property:
 //! random extra STAGE 2 calls (with arbitrary states) and repeated STAGE 1 calls leave every
-//! committed result — the CSV rows, the event log, the STAGE 1 forces and the final summary —
+//! committed result — the CSV rows, the event log, the STAGE 1 forces and the MODE 99 summary
+//! (the totals line and the per-platform `SUMMARY` lines of running extremes) —
 //! bit-identical to the plain AQWA sequence (S1, S2 per step).
 
 mod abi_support;
@@ -148,6 +149,15 @@ fn run(extras: &[Vec<(Extra, bool)>]) -> Committed {
     }
 }
 
+/// The MODE 99 `SUMMARY` lines (per-platform extremes and counts, `Plugin::finish`).
+fn summary_lines(events: &[String]) -> Vec<&str> {
+    events
+        .iter()
+        .filter(|l| l.contains(" INFO SUMMARY "))
+        .map(String::as_str)
+        .collect()
+}
+
 fn baseline() -> &'static Committed {
     static B: OnceLock<Committed> = OnceLock::new();
     B.get_or_init(|| run(&[]))
@@ -169,6 +179,14 @@ fn baseline_exercises_alarms_releases_and_reattachment() {
     assert!(
         all.contains(&format!("MODE 99: {STEPS} committed steps")),
         "{all}"
+    );
+    let summary = summary_lines(&b.events);
+    assert_eq!(summary.len(), 2, "one SUMMARY line per platform: {all}");
+    assert!(
+        summary
+            .iter()
+            .all(|l| l.contains(&format!(" steps={STEPS} ")) && !l.contains(" releases=0 ")),
+        "{summary:#?}"
     );
     assert_eq!(run(&[]), *b, "the plain sequence is deterministic");
 }
@@ -201,6 +219,7 @@ proptest! {
         let b = baseline();
         let r = run(&extras);
         prop_assert_eq!(&r.csv, &b.csv);
+        prop_assert_eq!(summary_lines(&r.events), summary_lines(&b.events));
         prop_assert_eq!(&r.events, &b.events);
         prop_assert_eq!(&r.stage1_forces, &b.stage1_forces);
     }

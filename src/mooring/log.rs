@@ -2,6 +2,9 @@
 //!
 //! * `<prefix>-<UTC>-p<pid>-<n>.events.log` — warnings, errors (with code, file, line, cause),
 //!   alarms, pad releases; flushed after every line because AQWA may abort without MODE 99.
+//!   At MODE 99 it gets one machine-readable `INFO SUMMARY unit=<k> …` line per platform (the
+//!   run's extremes and alarm counts over every committed step, independent of the CSV and its
+//!   decimation; format in [`super::Plugin::finish`]) and the `MODE 99:` totals line last.
 //! * `<prefix>-<UTC>-p<pid>-<n>.csv` — one row per committed STAGE 1 step (every
 //!   `decimation` steps); buffered, flushed every [`CSV_FLUSH_ROWS`] rows, on events and at MODE 99.
 //! * `<prefix>-<UTC>-p<pid>-<n>.diag.csv` — diagnostic mode only: every call's raw arguments.

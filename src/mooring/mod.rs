@@ -19,7 +19,9 @@ use controller::{CoefficientController, ConstantController};
 use error::PluginError;
 use log::{RawCall, RunLog};
 use math::{BodyState, Real};
-use platform::{AlarmLevel, EvalSettings, Platform, PlatformResult, PlatformState, Quantity};
+use platform::{
+    AlarmLevel, EvalSettings, Platform, PlatformResult, PlatformState, PlatformStats, Quantity,
+};
 
 /// Largest NSTRUC accepted (guards against garbage pointers; AQWA models have a few dozen
 /// structures at most).
@@ -112,6 +114,7 @@ pub struct Plugin {
     trial: Vec<PlatformState>,
     results: Vec<PlatformResult>,
     alarm_rows: Vec<[AlarmLevel; 3]>,
+    stats: Vec<PlatformStats>,
     bodies: Vec<BodyState>,
     start_time: Real,
     last_commit: Option<(u64, Real)>,
@@ -326,6 +329,7 @@ impl Plugin {
             committed,
             results: vec![PlatformResult::default(); n],
             alarm_rows: vec![[AlarmLevel::Normal; 3]; n],
+            stats: vec![PlatformStats::default(); n],
             bodies: vec![body_at(input.position, input.velocity, input.cog, 0); nstruc],
             platforms,
             controllers,
@@ -364,6 +368,13 @@ impl Plugin {
     #[must_use]
     pub fn committed(&self) -> &[PlatformState] {
         &self.committed
+    }
+
+    /// Running extremes and counters of each platform over the committed steps (what MODE 99
+    /// writes as `SUMMARY` lines).
+    #[must_use]
+    pub fn stats(&self) -> &[PlatformStats] {
+        &self.stats
     }
 
     /// The results of the last evaluation, per platform.
@@ -505,6 +516,15 @@ impl Plugin {
                 self.previous.copy_from_slice(&self.committed);
                 self.committed.copy_from_slice(&self.trial);
                 self.last_commit = Some((step, input.time));
+                for (i, st) in self.stats.iter_mut().enumerate() {
+                    let (old, new) = (&self.previous[i], &self.committed[i]);
+                    st.record(
+                        &self.results[i],
+                        self.platforms[i].legs,
+                        &new.alarms,
+                        !old.attached && new.attached,
+                    );
+                }
                 for (a, s) in self.alarm_rows.iter_mut().zip(&self.committed) {
                     *a = s.alarms;
                 }
@@ -567,11 +587,61 @@ impl Plugin {
         Ok(())
     }
 
-    /// MODE 99: writes a summary and flushes every log.
+    /// MODE 99: writes one `SUMMARY` line per platform, a totals line, and flushes every log.
+    ///
+    /// The `SUMMARY` line of platform unit `k` (1-based, the `u<k>_` of the CSV columns) is an
+    /// `INFO` event whose message is `SUMMARY` followed by space-separated `key=value` fields
+    /// in this order:
+    ///
+    /// | key | value |
+    /// |---|---|
+    /// | `unit` | k |
+    /// | `name` | the platform's name in double quotes (`\"` and `\\` escaped) |
+    /// | `steps` | committed steps |
+    /// | `max_abs_stroke_m` | max \|leg stroke from mid-stroke\| over legs and steps (m) |
+    /// | `max_abs_leg_force_N` | max \|delivered leg axial force\| (N) |
+    /// | `max_util_stroke` | max stroke utilisation (fraction of the stroke limit) |
+    /// | `max_util_leg_force` | max leg-force utilisation (fraction of the capacity) |
+    /// | `max_util_holding` | max pad holding utilisation (fraction of the holding capacity) |
+    /// | `alarm_steps` | steps with any alarm ≥ WARNING (sum of the next three) |
+    /// | `alarm_steps_warning` | steps whose highest alarm is WARNING |
+    /// | `alarm_steps_critical` | steps whose highest alarm is CRITICAL |
+    /// | `alarm_steps_limit` | steps whose highest alarm is LIMIT |
+    /// | `detached_steps` | steps with the pad detached |
+    /// | `releases` | pad releases (`pad RELEASED` events) |
+    /// | `reattachments` | pad re-attachments (`pad re-attached` events) |
+    ///
+    /// Reals are printed as the shortest decimal that reads back to the same f64, counts as
+    /// integers. Every committed STAGE 1 step counts, whatever the CSV decimation (and with the
+    /// CSV off); the values equal the extremes and counts of a decimation-1 CSV of the same run
+    /// (which rounds to 7 significant digits). See [`PlatformStats`].
     ///
     /// # Errors
     /// [`PluginError::LogIo`].
     pub fn finish(&mut self, time: Real) -> Result<(), PluginError> {
+        for (i, (p, st)) in self.platforms.iter().zip(&self.stats).enumerate() {
+            let [uw, uf, uh] = st.max_utilisation;
+            let [aw, ac, al] = st.alarm_steps;
+            self.log.event(
+                time,
+                "INFO",
+                format_args!(
+                    "SUMMARY unit={} name={} steps={} max_abs_stroke_m={} max_abs_leg_force_N={} \
+max_util_stroke={uw} max_util_leg_force={uf} max_util_holding={uh} alarm_steps={} \
+alarm_steps_warning={aw} alarm_steps_critical={ac} alarm_steps_limit={al} detached_steps={} \
+releases={} reattachments={}",
+                    i + 1,
+                    Quoted(&p.name),
+                    st.steps,
+                    st.max_abs_stroke,
+                    st.max_abs_leg_force,
+                    st.total_alarm_steps(),
+                    st.detached_steps,
+                    st.releases,
+                    st.reattachments,
+                ),
+            )?;
+        }
         let releases: u32 = self.committed.iter().map(|s| s.releases).sum();
         let steps = self.steps();
         let t0 = self.start_time;
@@ -581,5 +651,33 @@ impl Plugin {
             format_args!("MODE 99: {steps} committed steps from t={t0} s, {releases} pad releases"),
         )?;
         self.log.flush()
+    }
+}
+
+/// A string in double quotes with `"` and `\` backslash-escaped (the `name` of a `SUMMARY` line).
+struct Quoted<'a>(&'a str);
+
+impl std::fmt::Display for Quoted<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use std::fmt::Write;
+        f.write_char('"')?;
+        for c in self.0.chars() {
+            if matches!(c, '"' | '\\') {
+                f.write_char('\\')?;
+            }
+            f.write_char(c)?;
+        }
+        f.write_char('"')
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Quoted;
+
+    #[test]
+    fn summary_names_are_quoted_and_escaped() {
+        assert_eq!(Quoted("#1").to_string(), r##""#1""##);
+        assert_eq!(Quoted(r#"a "b" \c"#).to_string(), r#""a \"b\" \\c""#);
     }
 }

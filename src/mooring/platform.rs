@@ -188,6 +188,87 @@ pub struct PlatformResult {
     pub released_by: Option<Quantity>,
 }
 
+/// Running extremes and counters of one platform over the committed steps of a run (the
+/// MODE 99 `SUMMARY` line of the event log, see [`super::Plugin::finish`]).
+///
+/// Updated only when a STAGE 1 call commits a new step ([`PlatformStats::record`]), from the same
+/// values the per-step CSV row of that step holds (whatever the CSV decimation, and also with
+/// the CSV off); re-evaluations and STAGE 2 calls never touch it. Fixed size: no allocation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlatformStats {
+    /// Committed steps recorded.
+    pub steps: u64,
+    /// Max |leg stroke from mid-stroke| over all legs and steps (m).
+    pub max_abs_stroke: Real,
+    /// Max |delivered leg axial force| over all legs and steps (N).
+    pub max_abs_leg_force: Real,
+    /// Max utilisation per [`Quantity`] (fraction of capacity).
+    pub max_utilisation: [Real; 3],
+    /// Steps whose highest committed alarm over the three quantities is WARNING, CRITICAL and
+    /// LIMIT respectively.
+    pub alarm_steps: [u64; 3],
+    /// Steps with the pad detached after the step's evaluation.
+    pub detached_steps: u64,
+    /// Pad releases (one per `pad RELEASED` event).
+    pub releases: u64,
+    /// Pad re-attachments (one per `pad re-attached` event).
+    pub reattachments: u64,
+}
+
+impl PlatformStats {
+    /// Records one committed step: `res` its evaluation, `legs` the platform's leg count,
+    /// `alarms` the committed alarm levels, `reattached` whether the pad re-attached in it.
+    pub fn record(
+        &mut self,
+        res: &PlatformResult,
+        legs: usize,
+        alarms: &[AlarmLevel; 3],
+        reattached: bool,
+    ) {
+        self.steps += 1;
+        let legs = legs.min(MAX_LEGS);
+        for s in &res.strokes[..legs] {
+            self.max_abs_stroke = self.max_abs_stroke.max(s.abs());
+        }
+        for f in &res.leg_forces[..legs] {
+            self.max_abs_leg_force = self.max_abs_leg_force.max(f.abs());
+        }
+        for (m, u) in self.max_utilisation.iter_mut().zip(res.utilisation) {
+            *m = m.max(u);
+        }
+        let level = alarms.iter().copied().max().unwrap_or_default();
+        if level != AlarmLevel::Normal {
+            self.alarm_steps[level as usize - 1] += 1;
+        }
+        if !res.attached {
+            self.detached_steps += 1;
+        }
+        if res.released_by.is_some() {
+            self.releases += 1;
+        }
+        if reattached {
+            self.reattachments += 1;
+        }
+    }
+
+    /// Steps with any alarm ≥ WARNING.
+    #[must_use]
+    pub fn total_alarm_steps(&self) -> u64 {
+        self.alarm_steps.iter().sum()
+    }
+
+    /// Highest alarm level seen.
+    #[must_use]
+    pub fn max_alarm(&self) -> AlarmLevel {
+        match self.alarm_steps {
+            [_, _, l] if l > 0 => AlarmLevel::Limit,
+            [_, c, _] if c > 0 => AlarmLevel::Critical,
+            [w, _, _] if w > 0 => AlarmLevel::Warning,
+            _ => AlarmLevel::Normal,
+        }
+    }
+}
+
 /// Global settings an evaluation needs.
 #[derive(Debug, Clone, Copy)]
 pub struct EvalSettings {
@@ -655,6 +736,47 @@ mod tests {
         );
         assert!(!st.attached && r.wrench.iter().all(|x| *x == 0.0));
         assert_eq!(st.releases, 1);
+    }
+
+    #[test]
+    fn stats_track_extremes_and_counts() {
+        let mut st = PlatformStats::default();
+        let mut r = PlatformResult {
+            attached: true,
+            utilisation: [0.2, 0.5, 0.1],
+            ..PlatformResult::default()
+        };
+        r.strokes[0] = -0.3;
+        r.strokes[1] = 0.1;
+        // A leg beyond `legs` is ignored.
+        r.strokes[2] = 9.0;
+        r.leg_forces[1] = -2.0e5;
+        let w = [AlarmLevel::Normal, AlarmLevel::Warning, AlarmLevel::Normal];
+        st.record(&r, 2, &w, false);
+        r.attached = false;
+        r.released_by = Some(Quantity::Stroke);
+        r.utilisation = [1.1, 0.3, 0.0];
+        r.strokes[0] = 0.05;
+        let l = [AlarmLevel::Limit, AlarmLevel::Critical, AlarmLevel::Normal];
+        st.record(&r, 2, &l, false);
+        st.record(
+            &PlatformResult::default(),
+            2,
+            &[AlarmLevel::Normal; 3],
+            true,
+        );
+        assert_eq!(st.steps, 3);
+        assert_eq!((st.max_abs_stroke, st.max_abs_leg_force), (0.3, 2.0e5));
+        assert_eq!(st.max_utilisation, [1.1, 0.5, 0.1]);
+        assert_eq!(st.alarm_steps, [1, 0, 1]);
+        assert_eq!(
+            (st.total_alarm_steps(), st.max_alarm()),
+            (2, AlarmLevel::Limit)
+        );
+        assert_eq!(
+            (st.detached_steps, st.releases, st.reattachments),
+            (2, 1, 1)
+        );
     }
 
     #[test]

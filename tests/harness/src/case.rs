@@ -199,6 +199,13 @@ pub struct PluginCase {
     pub i_control: Vec<i32>,
     /// R_CONTROL values (RUFC), at most 100, the rest 0.
     pub r_control: Vec<f32>,
+    /// Our plugin's per-step CSV decimation: one row every n committed steps (≥ 1), sent as
+    /// I_CONTROL(2) (plugin README, "IUFC / RUFC overrides"); `null` = the configuration's
+    /// `log.decimation` (1 in the shipped berths). The platform statistics of summary.json come
+    /// from the plugin's MODE 99 `SUMMARY` lines, which cover every step whatever this is, so a
+    /// long run can thin the CSV (e.g. 10 for 1 s at Δt = 0.1 s) without losing them. Must agree
+    /// with `i_control[1]` when both are given.
+    pub log_decimation: Option<u32>,
 }
 
 impl Default for PluginCase {
@@ -209,6 +216,7 @@ impl Default for PluginCase {
             active_config: Some(PathBuf::from(DEFAULT_ACTIVE_CONFIG)),
             i_control: Vec::new(),
             r_control: Vec::new(),
+            log_decimation: None,
         }
     }
 }
@@ -447,6 +455,21 @@ impl Case {
         if self.plugin.i_control.len() > 100 || self.plugin.r_control.len() > 100 {
             return Err("plugin.i_control / r_control: at most 100 values".into());
         }
+        if let Some(d) = self.plugin.log_decimation {
+            if d == 0 || i32::try_from(d).is_err() {
+                return Err(format!(
+                    "plugin.log_decimation = {d}: must be in 1 ..= {} (steps per CSV row)",
+                    i32::MAX
+                ));
+            }
+            let ic2 = self.plugin.i_control.get(1).copied().unwrap_or(0);
+            if ic2 != 0 && i64::from(ic2) != i64::from(d) {
+                return Err(format!(
+                    "plugin.log_decimation = {d} contradicts plugin.i_control[1] = {ic2} \
+(both set I_CONTROL(2)); give one of them"
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -481,6 +504,32 @@ mod tests {
         assert_eq!(e.line, 1);
         let e = Case::from_json("{\"dt\": -1}", Path::new("c.json")).unwrap_err();
         assert!(e.to_string().contains("dt"), "{e}");
+    }
+
+    #[test]
+    fn log_decimation_is_validated() {
+        let c =
+            Case::from_json(r#"{"plugin": {"log_decimation": 10}}"#, Path::new("c.json")).unwrap();
+        assert_eq!(c.plugin.log_decimation, Some(10));
+        assert_eq!(Case::default_case().plugin.log_decimation, None);
+        let e = Case::from_json(r#"{"plugin": {"log_decimation": 0}}"#, Path::new("c.json"))
+            .unwrap_err();
+        assert!(e.to_string().contains("plugin.log_decimation = 0"), "{e}");
+        let e = Case::from_json(
+            r#"{"plugin": {"log_decimation": 10, "i_control": [0, 5]}}"#,
+            Path::new("c.json"),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("contradicts"), "{e}");
+        // The same value twice is fine.
+        Case::from_json(
+            r#"{"plugin": {"log_decimation": 5, "i_control": [0, 5]}}"#,
+            Path::new("c.json"),
+        )
+        .unwrap();
+        let e = Case::from_json(r#"{"plugin": {"log_decimation": -1}}"#, Path::new("c.json"))
+            .unwrap_err();
+        assert_eq!(e.line, 1, "{e}");
     }
 
     #[test]

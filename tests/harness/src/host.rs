@@ -667,23 +667,24 @@ pub fn plugin_file_name() -> String {
 /// Makes sure our plugin is built and current, and returns its path.
 ///
 /// Mechanism:
-/// 1. `target/<profile>/libuser_force64.so` (or under `$CARGO_TARGET_DIR`) is used as it is when it is
-///    newer than every file under the root `src/` and than the root `Cargo.toml` and `Cargo.lock`
-///    (the state right after any `cargo build` / `cargo test` of the workspace);
-/// 2. otherwise `$CARGO build --lib -p fuzzymoor [--release] --message-format=json-render-diagnostics`
-///    runs in the workspace root (`$CARGO` is set when the harness runs under cargo; otherwise `cargo`
-///    from `PATH`), and the cdylib path is taken from cargo's `compiler-artifact` message;
-/// 3. if cargo cannot be started, a stale or missing library is an error naming the rebuild command.
+/// 1. `$CARGO build --lib -p fuzzymoor [--release] --target-dir <target>/plugin
+///    --message-format=json-render-diagnostics` runs in the workspace root (`$CARGO` is set when
+///    the harness runs under cargo; otherwise `cargo` from `PATH`; `<target>` is
+///    `$CARGO_TARGET_DIR` or the workspace's `target/`). Cargo's own fingerprints decide whether
+///    anything needs rebuilding (a no-op build takes a fraction of a second), and the cdylib path
+///    is taken from cargo's `compiler-artifact` message.
+/// 2. If cargo cannot be started, `<target>/plugin/<profile>/libuser_force64.so` is used when it
+///    is newer than every file under the root `src/` and than the root `Cargo.toml` and
+///    `Cargo.lock`; a stale or missing library is an error naming the rebuild command.
 ///
-/// Step 1 avoids needless rebuilds: a cdylib's file name carries no feature hash, so cargo would
-/// otherwise rebuild it each time the feature set of the build differs (`cargo test` unifies the
-/// dev-dependencies' features, `cargo build -p fuzzymoor` does not).
+/// Why a target directory of its own: a cdylib's file name carries no hash, so a plain
+/// `cargo build -p fuzzymoor` in the shared `target/` would overwrite the `libuser_force64.rlib`
+/// of a running `cargo test --workspace`, whose dependencies are built with other features (the
+/// dev-dependencies' features are unified there), and break its doctests.
 pub fn ensure_default_plugin(profile: Profile) -> anyhow::Result<PathBuf> {
     use anyhow::Context;
     let root = workspace_root();
-    if let Ok(lib) = current_plugin(&root, profile) {
-        return Ok(lib);
-    }
+    let target_dir = plugin_target_dir(&root);
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = std::process::Command::new(&cargo);
     cmd.current_dir(&root).args([
@@ -693,6 +694,7 @@ pub fn ensure_default_plugin(profile: Profile) -> anyhow::Result<PathBuf> {
         "fuzzymoor",
         "--message-format=json-render-diagnostics",
     ]);
+    cmd.arg("--target-dir").arg(&target_dir);
     if profile == Profile::Release {
         cmd.arg("--release");
     }
@@ -732,6 +734,15 @@ pub fn ensure_default_plugin(profile: Profile) -> anyhow::Result<PathBuf> {
     anyhow::bail!("cargo built fuzzymoor but reported no {want}")
 }
 
+/// The target directory the default plugin is built in: `<target>/plugin`, where `<target>` is
+/// `$CARGO_TARGET_DIR` or the workspace's `target/`.
+fn plugin_target_dir(root: &Path) -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"))
+        .join("plugin")
+}
+
 /// Newest modification time of any file below `dir`.
 fn newest_mtime(dir: &Path) -> Option<std::time::SystemTime> {
     let mut newest = None;
@@ -749,15 +760,14 @@ fn newest_mtime(dir: &Path) -> Option<std::time::SystemTime> {
 
 /// The already built plugin of `profile`, if it is newer than every source it is built from.
 fn current_plugin(root: &Path, profile: Profile) -> anyhow::Result<PathBuf> {
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("target"));
-    let lib = target.join(profile.dir()).join(plugin_file_name());
+    let lib = plugin_target_dir(root)
+        .join(profile.dir())
+        .join(plugin_file_name());
     let built = std::fs::metadata(&lib)
         .and_then(|m| m.modified())
         .map_err(|_| {
             anyhow::anyhow!(
-                "{} does not exist; build it with `cargo build --lib -p fuzzymoor`",
+                "{} does not exist; build it with `cargo build --lib -p fuzzymoor --target-dir target/plugin`",
                 lib.display()
             )
         })?;
@@ -774,7 +784,7 @@ fn current_plugin(root: &Path, profile: Profile) -> anyhow::Result<PathBuf> {
         .is_some_and(|src| src > built)
     {
         anyhow::bail!(
-            "{} is older than the sources in {}; rebuild with `cargo build --lib -p fuzzymoor`",
+            "{} is older than the sources in {}; rebuild with `cargo build --lib -p fuzzymoor --target-dir target/plugin`",
             lib.display(),
             root.join("src").display()
         );

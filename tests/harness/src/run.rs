@@ -111,10 +111,15 @@ pub fn plugin_path(case: &Case, opts: &RunOptions) -> anyhow::Result<PathBuf> {
 /// `passive`: `plugin.passive_config` when that file exists; otherwise the active configuration with
 /// I_CONTROL(1) = 2 (our plugin's "constant coefficients" override, plugin README).
 /// Both configurations `null` (a library other than ours): no `FUZZYMOOR_CONFIG`, I_CONTROL as given.
+/// `plugin.log_decimation` (when set) goes into I_CONTROL(2), our plugin's CSV decimation.
 fn plugin_config(case: &Case, mode: Mode) -> anyhow::Result<(Option<PathBuf>, [i32; 100])> {
     let mut ic = [0i32; 100];
     for (d, s) in ic.iter_mut().zip(&case.plugin.i_control) {
         *d = *s;
+    }
+    // Our plugin's CSV decimation override (validated by `Case::validate`).
+    if let Some(d) = case.plugin.log_decimation {
+        ic[1] = i32::try_from(d).unwrap_or(i32::MAX);
     }
     let active = case.plugin.active_config.as_ref().map(|p| case.resolve(p));
     let path = match mode {
@@ -297,10 +302,9 @@ pub fn run_mode(
         if let Some((dir, prefix)) = log? {
             if let Some(out) = out {
                 let moved = plugin_log::collect(&dir, &prefix, out, &stem)?;
-                let step_csv = out.join(format!("{stem}_plugin.csv"));
-                if moved.contains(&step_csv) {
-                    rec.platforms = plugin_log::summarise(&step_csv)?;
-                }
+                // The MODE 99 SUMMARY lines of the event log cover every step and cost nothing to
+                // read; the step CSV (possibly decimated, or off) is only the fallback.
+                rec.platforms = plugin_log::platform_summaries(&moved)?;
                 rec.plugin_files = moved
                     .iter()
                     .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
@@ -442,6 +446,12 @@ mod tests {
         case.plugin.i_control = vec![1, 5];
         let (_, ic) = plugin_config(&case, Mode::Passive).unwrap();
         assert_eq!(&ic[..3], &[1, 5, 0]);
+        // plugin.log_decimation goes into I_CONTROL(2) in every plugin mode.
+        case.plugin.log_decimation = Some(10);
+        for mode in [Mode::Passive, Mode::Active] {
+            let (_, ic) = plugin_config(&case, mode).unwrap();
+            assert_eq!(&ic[..3], &[1, 10, 0], "{mode}");
+        }
         case.plugin.active_config = Some(PathBuf::from("fis/nope.json"));
         let e = plugin_config(&case, Mode::Active).unwrap_err().to_string();
         assert!(

@@ -380,3 +380,72 @@ fn plugin_logs_go_to_the_output_folder_not_the_config_folder() {
         }
     }
 }
+
+/// The platform statistics come from the plugin's MODE 99 `SUMMARY` lines, which cover every step:
+/// thinning the step CSV (`plugin.log_decimation` → I_CONTROL(2)) changes the CSV, not the
+/// statistics nor the motions; and they agree with the CSV fallback of a decimation-1 run to the
+/// CSV's 7 significant digits.
+#[test]
+fn platform_statistics_come_from_the_summary_lines_whatever_the_csv_decimation() {
+    let m = model();
+    let mut case = active_case();
+    let sea = case.sea_states[1].clone();
+    let stem = format!("{}_active", sea.file_stem());
+    let run = |case: &Case, dir: &Path| {
+        run_mode(
+            m,
+            case,
+            &sea,
+            Mode::Active,
+            20.0,
+            Some(plugin()),
+            Some(dir),
+            &mut |_| {},
+        )
+        .unwrap()
+    };
+    let d1 = out_dir("dec1");
+    let full = run(&case, &d1);
+    case.plugin.log_decimation = Some(10);
+    let d10 = out_dir("dec10");
+    let thin = run(&case, &d10);
+    let rows = |d: &Path| {
+        std::fs::read_to_string(d.join(format!("{stem}_plugin.csv")))
+            .unwrap()
+            .lines()
+            .count()
+    };
+    assert_eq!((rows(&d1), rows(&d10)), (1 + 200, 1 + 20), "header + rows");
+    assert_eq!(full.motion, thin.motion, "the CSV does not feed back");
+    assert_eq!(full.platforms.len(), 6);
+    assert_eq!(thin.platforms, full.platforms);
+    assert!(
+        full.platforms
+            .iter()
+            .all(|u| u.rows == 200 && u.max_abs_stroke > 0.0 && u.max_abs_leg_force > 0.0)
+    );
+    let events = std::fs::read_to_string(d10.join(format!("{stem}_plugin.events.log"))).unwrap();
+    assert_eq!(events.matches(plugin_log::SUMMARY_TAG).count(), 6);
+    let csv = plugin_log::summarise(&d1.join(format!("{stem}_plugin.csv"))).unwrap();
+    assert_eq!(csv.len(), 6);
+    for (c, s) in csv.iter().zip(&full.platforms) {
+        assert_eq!(
+            (c.unit, c.alarm_steps, c.max_alarm, c.detached_steps, c.rows),
+            (s.unit, s.alarm_steps, s.max_alarm, s.detached_steps, s.rows)
+        );
+        // The CSV rounds to 7 significant digits (plugin log.rs `push_sci`): ≤ 5e-7 relative.
+        for (a, b) in [
+            (c.max_abs_stroke, s.max_abs_stroke),
+            (c.max_abs_leg_force, s.max_abs_leg_force),
+            (c.max_util_stroke, s.max_util_stroke),
+            (c.max_util_leg_force, s.max_util_leg_force),
+            (c.max_util_holding, s.max_util_holding),
+        ] {
+            assert!(
+                (a - b).abs() <= 5e-7 * b.abs(),
+                "unit {}: {a} vs {b}",
+                s.unit
+            );
+        }
+    }
+}

@@ -6,14 +6,21 @@
 //! `<prefix>-<UTC>-p<pid>-<n>.{events.log,csv,diag.csv}` (`prefix` default `fuzzymoor`), `n` counting
 //! runs within the process. After a plugin mode the harness picks this process's newest run (largest
 //! `n` for its pid), moves the files into the output folder as `<stem>_plugin.{csv,events.log,diag.csv}`
-//! and summarises the CSV: per platform unit `u<k>`, the columns `u<k>_stroke<l>_m`,
-//! `u<k>_leg_force<l>_N`, `u<k>_util_{stroke,leg_force,holding}`, `u<k>_alarm_*`, `u<k>_attached`.
+//! and summarises the platforms:
+//!
+//! * from the event log's MODE 99 `SUMMARY` lines when it has them ([`summarise_events`]): one per
+//!   platform unit with the extremes and counts over **every** committed step, kept by the plugin
+//!   as it runs (root `src/mooring/mod.rs`, `Plugin::finish`, defines the line), so a long run
+//!   needs neither a per-step CSV nor reading one back;
+//! * else from the step CSV ([`summarise`]): per platform unit `u<k>`, the columns
+//!   `u<k>_stroke<l>_m`, `u<k>_leg_force<l>_N`, `u<k>_util_{stroke,leg_force,holding}`,
+//!   `u<k>_alarm_*`, `u<k>_attached` — over the rows it holds, i.e. every `decimation`-th step.
 
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-/// Extremes of one platform over a run, from the plugin's step CSV.
+/// Extremes of one platform over a run, from the plugin's `SUMMARY` lines or its step CSV.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlatformSummary {
     /// Unit number (1-based, as in the CSV's `u<k>_` prefix).
@@ -28,13 +35,13 @@ pub struct PlatformSummary {
     pub max_util_leg_force: f64,
     /// Max pad holding utilisation (fraction of the holding capacity).
     pub max_util_holding: f64,
-    /// Rows (logged steps) with any alarm ≥ warning.
+    /// Steps (CSV: rows) with any alarm ≥ warning.
     pub alarm_steps: usize,
     /// Highest alarm level seen (0 normal, 1 warning, 2 critical, 3 limit).
     pub max_alarm: u32,
-    /// Rows with the pad detached.
+    /// Steps (CSV: rows) with the pad detached.
     pub detached_steps: usize,
-    /// Rows read.
+    /// Committed steps counted: the `SUMMARY` line's `steps`, or the CSV rows read.
     pub rows: usize,
 }
 
@@ -122,6 +129,135 @@ pub fn discard(dir: &Path, prefix: &str) -> usize {
         .iter()
         .filter(|p| std::fs::remove_file(p).is_ok())
         .count()
+}
+
+/// Prefix of the message of our plugin's MODE 99 summary event, after `<UTC> t=<TIME> `.
+pub const SUMMARY_TAG: &str = "INFO SUMMARY ";
+
+/// Splits the fields `key=value key="quoted \"value\"" …` of a `SUMMARY` line.
+fn fields(rest: &str) -> Result<Vec<(String, String)>, String> {
+    let mut out = Vec::new();
+    let mut it = rest.chars().peekable();
+    loop {
+        while it.peek() == Some(&' ') {
+            it.next();
+        }
+        if it.peek().is_none() {
+            return Ok(out);
+        }
+        let mut key = String::new();
+        loop {
+            match it.next() {
+                Some('=') => break,
+                Some(' ') | None => return Err(format!("field {key:?} has no '='")),
+                Some(c) => key.push(c),
+            }
+        }
+        let mut value = String::new();
+        if it.peek() == Some(&'"') {
+            it.next();
+            loop {
+                match it.next() {
+                    Some('"') => break,
+                    Some('\\') => match it.next() {
+                        Some(c) => value.push(c),
+                        None => return Err(format!("field {key}: unterminated escape")),
+                    },
+                    Some(c) => value.push(c),
+                    None => return Err(format!("field {key}: unterminated quote")),
+                }
+            }
+        } else {
+            while let Some(&c) = it.peek() {
+                if c == ' ' {
+                    break;
+                }
+                value.push(c);
+                it.next();
+            }
+        }
+        out.push((key, value));
+    }
+}
+
+/// Platform summaries from our plugin's MODE 99 `SUMMARY` lines in its event log, in unit order;
+/// `None` when the log has none (another plugin, or a run that ended without MODE 99). A
+/// malformed line is an error naming the file, line and field.
+pub fn summarise_events(events: &Path) -> anyhow::Result<Option<Vec<PlatformSummary>>> {
+    let text = std::fs::read_to_string(events)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", events.display()))?;
+    let mut out: Vec<PlatformSummary> = Vec::new();
+    for (lineno, line) in text.lines().enumerate() {
+        let Some(pos) = line.find(SUMMARY_TAG) else {
+            continue;
+        };
+        let at =
+            |m: String| anyhow::anyhow!("{}:{}: SUMMARY line: {m}", events.display(), lineno + 1);
+        let f = fields(&line[pos + SUMMARY_TAG.len()..]).map_err(at)?;
+        let get = |k: &str| -> anyhow::Result<&str> {
+            f.iter()
+                .find(|(key, _)| key == k)
+                .map(|(_, v)| v.as_str())
+                .ok_or_else(|| at(format!("no field {k:?}")))
+        };
+        let real = |k: &str| -> anyhow::Result<f64> {
+            let v = get(k)?;
+            v.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| at(format!("{k}={v:?} is not a finite number")))
+        };
+        let count = |k: &str| -> anyhow::Result<usize> {
+            let v = get(k)?;
+            v.parse::<usize>()
+                .map_err(|_| at(format!("{k}={v:?} is not a count")))
+        };
+        let unit = count("unit")?;
+        if unit != out.len() + 1 {
+            return Err(at(format!(
+                "unit={unit} out of order (expected {})",
+                out.len() + 1
+            )));
+        }
+        let rows = count("steps")?;
+        let levels = [
+            count("alarm_steps_warning")?,
+            count("alarm_steps_critical")?,
+            count("alarm_steps_limit")?,
+        ];
+        let max_alarm = levels
+            .iter()
+            .rposition(|&n| n > 0)
+            .map_or(0, |i| i as u32 + 1);
+        out.push(PlatformSummary {
+            unit,
+            max_abs_stroke: real("max_abs_stroke_m")?,
+            max_abs_leg_force: real("max_abs_leg_force_N")?,
+            max_util_stroke: real("max_util_stroke")?,
+            max_util_leg_force: real("max_util_leg_force")?,
+            max_util_holding: real("max_util_holding")?,
+            alarm_steps: count("alarm_steps")?,
+            max_alarm,
+            detached_steps: count("detached_steps")?,
+            rows,
+        });
+    }
+    Ok((!out.is_empty()).then_some(out))
+}
+
+/// The platform summaries of a collected run (`files` as [`collect`] returned them): from the
+/// event log's `SUMMARY` lines when present, else from the step CSV, else none.
+pub fn platform_summaries(files: &[PathBuf]) -> anyhow::Result<Vec<PlatformSummary>> {
+    let ends = |ext: &str| files.iter().find(|p| p.to_string_lossy().ends_with(ext));
+    if let Some(ev) = ends("_plugin.events.log") {
+        if let Some(s) = summarise_events(ev)? {
+            return Ok(s);
+        }
+    }
+    match ends("_plugin.csv") {
+        Some(csv) => summarise(csv),
+        None => Ok(Vec::new()),
+    }
 }
 
 /// Summarises the plugin's step CSV per platform unit.
@@ -263,6 +399,73 @@ u2_attached,u2_alarm_stroke,u2_util_stroke,u2_stroke1_m,u2_leg_force1_N\n\
             (s[1].max_abs_stroke, s[1].alarm_steps, s[1].rows),
             (0.3, 0, 2)
         );
+        // The SUMMARY lines take precedence over the CSV; without them the CSV is read.
+        let ev = dir.join("x_plugin.events.log");
+        std::fs::write(
+            &ev,
+            "2026-01-01T00:00:00Z t=0 INFO MODE 0: configuration c.json\n\
+2026-01-01T00:00:00Z t=2 INFO SUMMARY unit=1 name=\"a \\\"q\\\" b\" steps=20 max_abs_stroke_m=0.25 \
+max_abs_leg_force_N=1234.5 max_util_stroke=0.5 max_util_leg_force=0.25 max_util_holding=0.125 \
+alarm_steps=3 alarm_steps_warning=2 alarm_steps_critical=1 alarm_steps_limit=0 detached_steps=4 \
+releases=1 reattachments=1\n\
+2026-01-01T00:00:00Z t=2 INFO SUMMARY unit=2 name=\"#2\" steps=20 max_abs_stroke_m=1e-3 \
+max_abs_leg_force_N=0 max_util_stroke=0 max_util_leg_force=0 max_util_holding=0 alarm_steps=0 \
+alarm_steps_warning=0 alarm_steps_critical=0 alarm_steps_limit=0 detached_steps=0 releases=0 \
+reattachments=0\n\
+2026-01-01T00:00:00Z t=2 INFO MODE 99: 20 committed steps from t=0 s, 1 pad releases\n",
+        )
+        .unwrap();
+        let csv = dir.join("x_plugin.csv");
+        std::fs::copy(&p, &csv).unwrap();
+        let e = platform_summaries(&[csv.clone(), ev.clone()]).unwrap();
+        assert_eq!(e.len(), 2);
+        assert_eq!(
+            e[0],
+            PlatformSummary {
+                unit: 1,
+                max_abs_stroke: 0.25,
+                max_abs_leg_force: 1234.5,
+                max_util_stroke: 0.5,
+                max_util_leg_force: 0.25,
+                max_util_holding: 0.125,
+                alarm_steps: 3,
+                max_alarm: 2,
+                detached_steps: 4,
+                rows: 20,
+            }
+        );
+        assert_eq!((e[1].max_abs_stroke, e[1].max_alarm), (1e-3, 0));
+        let text = std::fs::read_to_string(&ev).unwrap();
+        let no_summary: String = text
+            .lines()
+            .filter(|l| !l.contains("SUMMARY"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        std::fs::write(&ev, &no_summary).unwrap();
+        assert_eq!(summarise_events(&ev).unwrap(), None);
+        assert_eq!(platform_summaries(&[csv.clone(), ev.clone()]).unwrap(), s);
+        assert_eq!(platform_summaries(&[ev.clone()]).unwrap(), vec![]);
+        // Malformed SUMMARY lines name the file, the line and the field.
+        for (bad, what) in [
+            ("unit=x", "unit=\"x\" is not a count"),
+            ("unit=2", "unit=2 out of order"),
+            ("unit=1 name=\"open", "unterminated quote"),
+            ("unit=1 oops", "has no '='"),
+        ] {
+            std::fs::write(&ev, format!("{no_summary}S t=1 INFO SUMMARY {bad}\n")).unwrap();
+            let e = summarise_events(&ev).unwrap_err().to_string();
+            assert!(
+                e.contains("x_plugin.events.log:3:") && e.contains(what),
+                "{e}"
+            );
+        }
+        std::fs::write(
+            &ev,
+            format!("{no_summary}S t=1 INFO SUMMARY unit=1 name=\"#1\"\n"),
+        )
+        .unwrap();
+        let e = summarise_events(&ev).unwrap_err().to_string();
+        assert!(e.contains("no field \"steps\""), "{e}");
         std::fs::write(&p, "step,u1_stroke1_m\n0,abc\n").unwrap();
         let e = summarise(&p).unwrap_err().to_string();
         assert!(e.contains(":2:") && e.contains("u1_stroke1_m"), "{e}");

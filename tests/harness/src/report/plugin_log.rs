@@ -249,10 +249,10 @@ pub fn summarise_events(events: &Path) -> anyhow::Result<Option<Vec<PlatformSumm
 /// event log's `SUMMARY` lines when present, else from the step CSV, else none.
 pub fn platform_summaries(files: &[PathBuf]) -> anyhow::Result<Vec<PlatformSummary>> {
     let ends = |ext: &str| files.iter().find(|p| p.to_string_lossy().ends_with(ext));
-    if let Some(ev) = ends("_plugin.events.log") {
-        if let Some(s) = summarise_events(ev)? {
-            return Ok(s);
-        }
+    if let Some(ev) = ends("_plugin.events.log")
+        && let Some(s) = summarise_events(ev)?
+    {
+        return Ok(s);
     }
     match ends("_plugin.csv") {
         Some(csv) => summarise(csv),
@@ -444,7 +444,10 @@ reattachments=0\n\
         std::fs::write(&ev, &no_summary).unwrap();
         assert_eq!(summarise_events(&ev).unwrap(), None);
         assert_eq!(platform_summaries(&[csv.clone(), ev.clone()]).unwrap(), s);
-        assert_eq!(platform_summaries(&[ev.clone()]).unwrap(), vec![]);
+        assert_eq!(
+            platform_summaries(std::slice::from_ref(&ev)).unwrap(),
+            vec![]
+        );
         // Malformed SUMMARY lines name the file, the line and the field.
         for (bad, what) in [
             ("unit=x", "unit=\"x\" is not a count"),

@@ -337,7 +337,8 @@ impl Case {
     /// statistics after a 300 s start transient: three slow-drift sway periods of the platform berth
     /// (~100 s, measured; the ship settles onto its mean drift offset in that time, and a 60 s window
     /// inflated the passive sway significant amplitude by ~5 %), leaving 2100 s ≈ 20 slow-drift
-    /// cycles for the statistics. The whole default run takes ~5 s in release mode.
+    /// cycles for the statistics. The whole default run takes ~4 s in release mode on one core
+    /// (3.8–4.0 s measured, `taskset -c 0`, host README "Performance").
     pub fn default_case() -> Self {
         let sea = |h4: f64| SeaState {
             name: format!("h4-{h4}m"),

@@ -70,7 +70,7 @@ fn default_case_runs_all_modes_and_writes_every_output() {
                 > 0.0
         );
         // Conventional: 16 lines and 4 fenders reported; plugin modes: the default berth's 6 platform
-        // units (tests/harness/cases/six_units/) from the plugin's log.
+        // units (fis/lng_berth_6units*.json) from the plugin's log.
         assert_eq!(
             s["moorings"]["conventional"]["lines"]
                 .as_object()

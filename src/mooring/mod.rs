@@ -601,7 +601,7 @@ impl Plugin {
     /// | `max_abs_stroke_m` | max \|leg stroke from mid-stroke\| over legs and steps (m) |
     /// | `max_abs_leg_force_N` | max \|delivered leg axial force\| (N) |
     /// | `max_util_stroke` | max stroke utilisation (fraction of the stroke limit) |
-    /// | `max_util_leg_force` | max leg-force utilisation (fraction of the capacity) |
+    /// | `max_util_leg_force` | max leg-force utilisation: demanded (unsaturated) force over the capacity, > 1 when the legs saturate |
     /// | `max_util_holding` | max pad holding utilisation (fraction of the holding capacity) |
     /// | `alarm_steps` | steps with any alarm ≥ WARNING (sum of the next three) |
     /// | `alarm_steps_warning` | steps whose highest alarm is WARNING |

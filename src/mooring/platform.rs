@@ -174,7 +174,9 @@ pub struct PlatformResult {
     pub pad_pull: Real,
     /// Pad force component tangential to the hull (N).
     pub pad_shear: Real,
-    /// Utilisation per [`Quantity`] (fraction of capacity).
+    /// Utilisation per [`Quantity`] (fraction of capacity). For the leg force it is the
+    /// *demanded* force (before saturation) over the capacity, so a value above 1 says how far
+    /// into saturation the legs are; the delivered force never exceeds the capacity.
     pub utilisation: [Real; 3],
     /// Power absorbed by the drive legs and friction, −Σ f_i L̇_i (W).
     pub power: Real,

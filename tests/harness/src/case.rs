@@ -181,9 +181,9 @@ impl MooringCase {
 /// both default sea states (the sizing and its sources are in the file's `notes`). The two-unit berth
 /// of the seed paper, `fis/lng_berth.json`, cannot hold the ship at H4% 1.8 m with pads in the
 /// hydro-model.md §4.2 ranges (`tests/harness/cases/two_units.json` shows it).
-pub const DEFAULT_ACTIVE_CONFIG: &str = "tests/harness/cases/six_units/active.json";
+pub const DEFAULT_ACTIVE_CONFIG: &str = "fis/lng_berth_6units.json";
 /// Default `FUZZYMOOR_CONFIG` of the passive mode: the same six units at constant mid-range levels.
-pub const DEFAULT_PASSIVE_CONFIG: &str = "tests/harness/cases/six_units/passive.json";
+pub const DEFAULT_PASSIVE_CONFIG: &str = "fis/lng_berth_6units_passive.json";
 
 /// The `USER_FORCE` library and its per-mode configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -641,6 +641,14 @@ impl Profile {
         }
     }
 
+    /// The cargo flag that selects this profile (`""` or `" --release"`).
+    fn cargo_flag(self) -> &'static str {
+        match self {
+            Profile::Dev => "",
+            Profile::Release => " --release",
+        }
+    }
+
     fn dir(self) -> &'static str {
         match self {
             Profile::Dev => "debug",
@@ -767,8 +775,9 @@ fn current_plugin(root: &Path, profile: Profile) -> anyhow::Result<PathBuf> {
         .and_then(|m| m.modified())
         .map_err(|_| {
             anyhow::anyhow!(
-                "{} does not exist; build it with `cargo build --lib -p fuzzymoor --target-dir target/plugin`",
-                lib.display()
+                "{} does not exist; build it with `cargo build --lib -p fuzzymoor --target-dir target/plugin{}`",
+                lib.display(),
+                profile.cargo_flag()
             )
         })?;
     let manifests = ["Cargo.toml", "Cargo.lock"]
@@ -784,9 +793,10 @@ fn current_plugin(root: &Path, profile: Profile) -> anyhow::Result<PathBuf> {
         .is_some_and(|src| src > built)
     {
         anyhow::bail!(
-            "{} is older than the sources in {}; rebuild with `cargo build --lib -p fuzzymoor --target-dir target/plugin`",
+            "{} is older than the sources in {}; rebuild with `cargo build --lib -p fuzzymoor --target-dir target/plugin{}`",
             lib.display(),
-            root.join("src").display()
+            root.join("src").display(),
+            profile.cargo_flag()
         );
     }
     Ok(lib)

@@ -205,7 +205,7 @@ fn passive_and_active_differ_and_use_their_configs() {
             .iter()
             .any(|f| f == &format!("{}_active_plugin.csv", sea.file_stem()))
     );
-    // The default berth: six units (tests/harness/cases/six_units/).
+    // The default berth: six units (fis/lng_berth_6units*.json).
     assert_eq!(p.platforms.len(), 6);
     assert!(
         p.platforms

@@ -698,17 +698,6 @@ pub fn default_fenders() -> Vec<FenderSpec> {
 }
 
 impl crate::solver::ExternalForce for MooringSystem {
-    fn start(
-        &mut self,
-        _: f64,
-        _: f64,
-        _: &Vector6<f64>,
-        _: &Vector6<f64>,
-        _: &Vector3<f64>,
-    ) -> anyhow::Result<()> {
-        Ok(())
-    }
-
     fn load(
         &mut self,
         req: &crate::solver::ForceRequest,
@@ -717,10 +706,6 @@ impl crate::solver::ExternalForce for MooringSystem {
             force: MooringSystem::load(self, req.position, req.velocity),
             added_mass: nalgebra::Matrix6::zeros(),
         })
-    }
-
-    fn finish(&mut self) -> anyhow::Result<()> {
-        Ok(())
     }
 }
 

@@ -69,7 +69,7 @@ impl ExternalLoad {
 /// Anything that pushes on the ship: the AQWA plugin host, mooring lines, fenders, restraints.
 pub trait ExternalForce {
     /// MODE 0: called once before the first step with the initial state; `cog` = COG in
-    /// definition axes (m).
+    /// definition axes (m). The default does nothing (a force with no start-up work).
     fn start(
         &mut self,
         time: f64,
@@ -77,11 +77,16 @@ pub trait ExternalForce {
         position: &Vector6<f64>,
         velocity: &Vector6<f64>,
         cog: &Vector3<f64>,
-    ) -> anyhow::Result<()>;
+    ) -> anyhow::Result<()> {
+        let _ = (time, timestep, position, velocity, cog);
+        Ok(())
+    }
     /// MODE 1: STAGE 1 at (t, xₜ), then STAGE 2 with time = t and the predicted state at t+Δt.
     fn load(&mut self, req: &ForceRequest) -> anyhow::Result<ExternalLoad>;
-    /// MODE 99.
-    fn finish(&mut self) -> anyhow::Result<()>;
+    /// MODE 99. The default does nothing.
+    fn finish(&mut self) -> anyhow::Result<()> {
+        Ok(())
+    }
 }
 
 /// An external force that is always zero (free-floating ship).
@@ -89,21 +94,8 @@ pub trait ExternalForce {
 pub struct NoExternalForce;
 
 impl ExternalForce for NoExternalForce {
-    fn start(
-        &mut self,
-        _: f64,
-        _: f64,
-        _: &Vector6<f64>,
-        _: &Vector6<f64>,
-        _: &Vector3<f64>,
-    ) -> anyhow::Result<()> {
-        Ok(())
-    }
     fn load(&mut self, _: &ForceRequest) -> anyhow::Result<ExternalLoad> {
         Ok(ExternalLoad::zero())
-    }
-    fn finish(&mut self) -> anyhow::Result<()> {
-        Ok(())
     }
 }
 

@@ -17,24 +17,7 @@ const DT: f32 = 0.1;
 
 /// Sway motion whose amplitude grows past the stroke, so the pads alarm, release and re-attach.
 fn state(t: f64) -> ([f32; 6], [f32; 6]) {
-    let w = 2.0 * std::f64::consts::PI / 4.0;
-    let a = 0.1 + 0.15 * t;
-    let y = -a * (w * t).sin();
-    let vy = -0.15 * (w * t).sin() - a * w * (w * t).cos();
-    let yaw = 0.002 * (0.5 * w * t).sin();
-    let vyaw = 0.001 * w * (0.5 * w * t).cos();
-    let c = LNG_COG;
-    (
-        [
-            c[0] + 0.2 * y as f32,
-            c[1] + y as f32,
-            c[2],
-            0.0,
-            0.0,
-            yaw as f32,
-        ],
-        [0.2 * vy as f32, vy as f32, 0.0, 0.0, 0.0, vyaw as f32],
-    )
+    growing_sway(t, 4.0, 0.15, 0.2, 0.002)
 }
 
 /// Everything a run commits.

@@ -15,24 +15,7 @@ const DT: f32 = 0.1;
 
 /// Sway with a growing amplitude plus some yaw: the pads warn, go critical, release and re-attach.
 fn state(t: f64) -> ([f32; 6], [f32; 6]) {
-    let w = 2.0 * std::f64::consts::PI / 5.0;
-    let a = 0.1 + 0.1 * t;
-    let y = -a * (w * t).sin();
-    let vy = -0.1 * (w * t).sin() - a * w * (w * t).cos();
-    let yaw = 0.003 * (0.5 * w * t).sin();
-    let vyaw = 0.0015 * w * (0.5 * w * t).cos();
-    let c = LNG_COG;
-    (
-        [
-            c[0] + 0.3 * y as f32,
-            c[1] + y as f32,
-            c[2],
-            0.0,
-            0.0,
-            yaw as f32,
-        ],
-        [0.3 * vy as f32, vy as f32, 0.0, 0.0, 0.0, vyaw as f32],
-    )
+    growing_sway(t, 5.0, 0.1, 0.3, 0.003)
 }
 
 /// One run's event log (wall-clock stamps dropped) and CSV (if written).

@@ -287,3 +287,42 @@ pub fn lng_berth_config(dir: &Path, file: &str) -> PathBuf {
 
 /// The LNG carrier's COG (m): (0, 0, KG − T) with KG 17.96 m, T 12 m (hydro-model.md §2.1).
 pub const LNG_COG: [f32; 3] = [0.0, 0.0, 5.96];
+
+/// A sway motion of the LNG carrier whose amplitude grows linearly in time, with proportional
+/// surge and a small yaw at half the frequency, and its analytic velocities: the pads warn, go
+/// critical, release and re-attach. Returns (POSITION, VELOCITY) of structure 1 at `t` (s):
+/// sway y = −(a0 + growth·t)·sin ωt (m), surge = `surge_ratio`·y, yaw = `yaw`·sin(ωt/2) (rad),
+/// ω = 2π/`period`.
+pub fn growing_sway(
+    t: f64,
+    period: f64,
+    growth: f64,
+    surge_ratio: f64,
+    yaw: f64,
+) -> ([f32; 6], [f32; 6]) {
+    let w = 2.0 * std::f64::consts::PI / period;
+    let a = 0.1 + growth * t;
+    let y = -a * (w * t).sin();
+    let vy = -growth * (w * t).sin() - a * w * (w * t).cos();
+    let psi = yaw * (0.5 * w * t).sin();
+    let vpsi = 0.5 * yaw * w * (0.5 * w * t).cos();
+    let c = LNG_COG;
+    (
+        [
+            c[0] + surge_ratio as f32 * y as f32,
+            c[1] + y as f32,
+            c[2],
+            0.0,
+            0.0,
+            psi as f32,
+        ],
+        [
+            surge_ratio as f32 * vy as f32,
+            vy as f32,
+            0.0,
+            0.0,
+            0.0,
+            vpsi as f32,
+        ],
+    )
+}

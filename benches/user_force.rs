@@ -29,83 +29,23 @@ unsafe extern "system" {
     );
 }
 
-struct Args {
-    mode: i32,
-    ic: [i32; 100],
-    rc: [f32; 100],
-    n: i32,
-    time: f32,
-    dt: f32,
-    stage: i32,
-    pos: [f32; 6],
-    vel: [f32; 6],
-    cog: [f32; 3],
-    force: [f32; 6],
-    addmass: [f32; 36],
-    err: i32,
-}
+#[path = "../tests/abi_support/mod.rs"]
+mod abi_support;
+use abi_support::Call;
 
-impl Args {
-    fn call(&mut self) -> i32 {
-        // SAFETY: arrays sized for NSTRUC = 1 as AQWA documents.
-        unsafe {
-            USER_FORCE(
-                &self.mode,
-                self.ic.as_ptr(),
-                self.rc.as_ptr(),
-                &self.n,
-                &self.time,
-                &self.dt,
-                &self.stage,
-                self.pos.as_ptr(),
-                self.vel.as_ptr(),
-                self.cog.as_ptr(),
-                self.force.as_mut_ptr(),
-                self.addmass.as_mut_ptr(),
-                &mut self.err,
-            );
-        }
-        self.err
-    }
-}
-
-fn setup() -> (Args, std::path::PathBuf) {
-    let repo = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+/// The shipped 5x5 berth (`fis/lng_berth.json`) with its logs in a temporary folder, and a
+/// MODE 0 call at the definition position.
+fn setup() -> (Call, std::path::PathBuf) {
     let dir = std::env::temp_dir().join(format!("fuzzymoor-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let text = std::fs::read_to_string(repo.join("fis/lng_berth.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let fis = repo
-        .join("fis")
-        .join(v["controller"]["fis"].as_str().unwrap());
-    v["controller"]["fis"] = fis.to_string_lossy().into_owned().into();
-    v["log"]["dir"] = dir.to_string_lossy().into_owned().into();
-    let cfg = dir.join("fuzzymoor.json");
-    std::fs::write(&cfg, v.to_string()).unwrap();
+    let cfg = abi_support::lng_berth_config(&dir, "lng_berth.json");
     // SAFETY: single-threaded set-up before any call.
     unsafe { std::env::set_var("FUZZYMOOR_CONFIG", &cfg) };
-    // COG (0, 0, KG − T) = (0, 0, 5.96) m (hydro-model.md §2.1).
-    let cog = [0.0, 0.0, 5.96];
-    let a = Args {
-        mode: 0,
-        ic: [0; 100],
-        rc: [0.0; 100],
-        n: 1,
-        time: 0.0,
-        dt: 0.1,
-        stage: 1,
-        pos: [cog[0], cog[1], cog[2], 0.0, 0.0, 0.0],
-        vel: [0.0; 6],
-        cog,
-        force: [0.0; 6],
-        addmass: [0.0; 36],
-        err: 0,
-    };
-    (a, dir)
+    (Call::new(0, &[abi_support::LNG_COG]), dir)
 }
 
 /// Runs `iters` MODE 1 calls in a fresh run (MODE 0 untimed) with the given I_CONTROL.
-fn timed(a: &mut Args, dir: &std::path::Path, ic: [i32; 100], iters: u64) -> std::time::Duration {
+fn timed(a: &mut Call, dir: &std::path::Path, ic: [i32; 100], iters: u64) -> std::time::Duration {
     timed_with(a, dir, ic, iters, Clock::Wall)
 }
 
@@ -130,7 +70,7 @@ fn thread_cpu() -> std::time::Duration {
 }
 
 fn timed_with(
-    a: &mut Args,
+    a: &mut Call,
     dir: &std::path::Path,
     ic: [i32; 100],
     iters: u64,
@@ -143,10 +83,10 @@ fn timed_with(
             let _ = std::fs::remove_file(p);
         }
     }
-    a.ic = ic;
+    a.i_control = ic;
     a.mode = 0;
     a.time = 0.0;
-    assert_eq!(a.call(), 0);
+    assert_eq!(a.invoke(USER_FORCE), 0);
     a.mode = 1;
     let start = std::time::Instant::now();
     let cpu0 = thread_cpu();
@@ -156,19 +96,19 @@ fn timed_with(
         let w = 2.0 * std::f32::consts::PI / 12.0;
         a.time = t;
         a.stage = 1 + (k % 2) as i32;
-        a.pos[0] = 0.3 * (w * t).sin();
-        a.pos[1] = -0.4 * (w * t).sin();
-        a.vel[0] = 0.3 * w * (w * t).cos();
-        a.vel[1] = -0.4 * w * (w * t).cos();
-        black_box(a.call());
+        a.position[0] = 0.3 * (w * t).sin();
+        a.position[1] = -0.4 * (w * t).sin();
+        a.velocity[0] = 0.3 * w * (w * t).cos();
+        a.velocity[1] = -0.4 * w * (w * t).cos();
+        black_box(a.invoke(USER_FORCE));
     }
     let el = match clock {
         Clock::Wall => start.elapsed(),
         Clock::ThreadCpu => thread_cpu() - cpu0,
     };
-    assert_eq!(a.err, 0);
+    assert_eq!(a.errorflag, 0);
     a.mode = 99;
-    assert_eq!(a.call(), 0);
+    assert_eq!(a.invoke(USER_FORCE), 0);
     el
 }
 

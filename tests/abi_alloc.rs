@@ -62,25 +62,7 @@ unsafe extern "system" {
 }
 
 fn call(c: &mut abi_support::Call) -> i32 {
-    // SAFETY: arrays sized for NSTRUC as AQWA documents.
-    unsafe {
-        USER_FORCE(
-            &c.mode,
-            c.i_control.as_ptr(),
-            c.r_control.as_ptr(),
-            &c.nstruc,
-            &c.time,
-            &c.timestep,
-            &c.stage,
-            c.position.as_ptr(),
-            c.velocity.as_ptr(),
-            c.cog.as_ptr(),
-            c.force.as_mut_ptr(),
-            c.addmass.as_mut_ptr(),
-            &mut c.errorflag,
-        );
-    }
-    c.errorflag
+    c.invoke(USER_FORCE)
 }
 
 #[test]

@@ -140,7 +140,12 @@ impl Call {
         self.force.fill(GARBAGE);
         self.addmass.fill(GARBAGE);
         self.errorflag = -7;
-        let f = user_force();
+        self.invoke(user_force())
+    }
+
+    /// Calls `f` with these arguments as they are (no garbage refill); returns ERRORFLAG.
+    /// Also serves the tests and benches that link the rlib's `USER_FORCE` statically.
+    pub fn invoke(&mut self, f: UserForceFn) -> i32 {
         // SAFETY: every array has the size AQWA documents for NSTRUC.
         unsafe {
             f(

@@ -4,8 +4,10 @@
 //!
 //! * [`Fis`] — a validated model: [`Fis::parse`] / [`Fis::read`] (reader, `reader.rs`),
 //!   [`Fis::to_fis_string`] (writer in MATLAB `writefis` layout, `writer.rs`), introspection.
-//! * [`Evaluator`] — owns everything it needs (`'static + Send`), precomputes the output-MF
-//!   samples on the output grid, and evaluates without heap allocation (`eval.rs`).
+//! * [`EvalPlan`] — everything about a model that evaluation does not change (rule index
+//!   arrays, the output MFs sampled on the output grids), built once and shared (`plan.rs`).
+//! * [`Evaluator`] — a shared plan plus a small per-call scratch (`'static + Send + Sync`);
+//!   evaluates without heap allocation (`eval.rs`).
 //! * [`MfKind`] — the closed set of membership functions (`mf.rs`).
 //! * [`CustomFunctions`] — Rust stand-ins for custom MATLAB functions (`custom.rs`).
 //! * [`expr`] — the numeric-expression grammar accepted in numeric fields.
@@ -35,6 +37,7 @@ mod eval;
 pub mod expr;
 mod file;
 pub mod mf;
+mod plan;
 mod reader;
 mod writer;
 
@@ -46,6 +49,7 @@ pub use eval::{
 };
 pub use file::MAX_FIS_BYTES;
 pub use mf::{MembershipFunction, MfKind};
+pub use plan::EvalPlan;
 
 /// Reads and validates the `.fis` file at `path` (no custom functions): the same as
 /// [`Fis::read`]. Only a regular file of at most [`MAX_FIS_BYTES`] is read; a directory, FIFO,

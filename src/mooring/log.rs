@@ -127,8 +127,7 @@ impl RunLog {
             csv_path,
             csv,
             rows_since_flush: 0,
-            // A row is at most ~60 bytes + 47 columns × 16 bytes per platform (≤ 12 legs).
-            row: Vec::with_capacity(64 + platforms.len() * 48 * 16),
+            row: Vec::with_capacity(row_capacity(platforms)),
             stem,
             decimation,
             disabled: false,
@@ -283,52 +282,8 @@ u{u}_util_stroke,u{u}_util_leg_force,u{u}_util_holding"
         if !step.is_multiple_of(u64::from(self.decimation)) {
             return Ok(());
         }
-        // 7 significant digits (REAL*4 precision) in a hand-rolled formatter: core::fmt's
-        // shortest round-trip printing of ~100 numbers per row cost ~6 µs per row.
-        let b = &mut self.row;
-        b.clear();
-        push_u64(b, step);
-        b.push(b',');
-        #[allow(clippy::cast_possible_truncation)]
-        let t32 = time as f32;
-        let _ = write!(b, "{t32}");
-        for ((p, r), a) in platforms.iter().zip(results).zip(alarms) {
-            for x in [
-                r.sd,
-                r.rate,
-                r.damp_level,
-                r.resilience_level,
-                r.damping,
-                r.stiffness,
-            ]
-            .into_iter()
-            .chain(r.wrench)
-            .chain([r.pad_pull, r.pad_shear, r.power, r.ramp])
-            {
-                b.push(b',');
-                push_sci(b, x);
-            }
-            for v in [
-                u8::from(r.attached),
-                a[Quantity::Stroke as usize] as u8,
-                a[Quantity::LegForce as usize] as u8,
-                a[Quantity::Holding as usize] as u8,
-            ] {
-                b.push(b',');
-                push_u64(b, u64::from(v));
-            }
-            for x in r
-                .utilisation
-                .iter()
-                .chain(&r.strokes[..p.legs])
-                .chain(&r.leg_forces[..p.legs])
-            {
-                b.push(b',');
-                push_sci(b, *x);
-            }
-        }
-        b.push(b'\n');
-        let r = w.write_all(b);
+        let n = format_row(&mut self.row, step, time, platforms, results, alarms);
+        let r = w.write_all(&self.row[..n]);
         let mut r = r;
         self.rows_since_flush += 1;
         if r.is_ok() && self.rows_since_flush >= CSV_FLUSH_ROWS {
@@ -450,10 +405,22 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
+/// `1 / 10^k` for the exponents of [`POW10`], each the correctly rounded quotient (the same
+/// bits a division at run time gives), so the formatter needs no division.
+const INV_POW10: [f64; 23] = {
+    let mut t = [0.0; 23];
+    let mut k = 0;
+    while k < t.len() {
+        t[k] = 1.0 / POW10[k];
+        k += 1;
+    }
+    t
+};
+
 fn pow10(e: i32) -> f64 {
     match e.unsigned_abs() as usize {
         k if k < POW10.len() && e >= 0 => POW10[k],
-        k if k < POW10.len() => 1.0 / POW10[k],
+        k if k < POW10.len() => INV_POW10[k],
         _ => 10f64.powi(e),
     }
 }
@@ -470,8 +437,22 @@ const DIGIT_PAIRS: [u8; 200] = {
     t
 };
 
-/// Appends the decimal digits of `v`.
-fn push_u64(out: &mut Vec<u8>, mut v: u64) {
+/// Bytes of one CSV field chunk: the comma and the longest number [`push_sci`] writes
+/// (`-1.234567e-308`, 14 bytes) fit, so every field is copied as one fixed-width chunk and
+/// the row cursor advances by the field's real length (≤ `FIELD − 1`).
+const FIELD: usize = 16;
+
+/// Bytes a CSV row of `platforms` needs in the row buffer: the step (≤ 20 digits) and time
+/// (≤ 48 bytes) columns, at most `FIELD − 1` bytes per number, the overhang of the last
+/// fixed-width chunk and the newline.
+#[must_use]
+pub fn row_capacity(platforms: &[Platform]) -> usize {
+    let fields: usize = platforms.iter().map(|p| 23 + 2 * p.legs).sum();
+    70 + fields * (FIELD - 1) + 2
+}
+
+/// Writes the decimal digits of `v` into `chunk` from `start`; returns the end index.
+fn format_u64(chunk: &mut [u8; 24], start: usize, mut v: u64) -> usize {
     let mut d = [0u8; 20];
     let mut i = d.len();
     loop {
@@ -482,28 +463,31 @@ fn push_u64(out: &mut Vec<u8>, mut v: u64) {
             break;
         }
     }
-    out.extend_from_slice(&d[i..]);
+    let n = d.len() - i;
+    chunk[start..start + n].copy_from_slice(&d[i..]);
+    start + n
 }
 
-/// Appends `x` in scientific notation with 7 significant digits (`-1.234567e5`), `0` for
-/// zero and magnitudes below 1e-290, `NaN`/`inf`/`-inf` otherwise. Never allocates when
-/// `out` has 16 bytes of spare capacity.
-pub fn push_sci(out: &mut Vec<u8>, x: f64) {
+/// Writes `x` as [`push_sci`] does into `chunk` from `start` (≤ 2); returns the end index.
+fn format_sci(chunk: &mut [u8; FIELD], start: usize, x: f64) -> usize {
+    let mut n = start;
     if x.is_nan() {
-        out.extend_from_slice(b"NaN");
-        return;
+        chunk[n..n + 3].copy_from_slice(b"NaN");
+        return n + 3;
     }
     if x.is_infinite() {
-        out.extend_from_slice(if x > 0.0 { b"inf" } else { b"-inf" });
-        return;
+        let s: &[u8] = if x > 0.0 { b"inf" } else { b"-inf" };
+        chunk[n..n + s.len()].copy_from_slice(s);
+        return n + s.len();
     }
     let a = x.abs();
     if a < 1e-290 {
-        out.push(b'0');
-        return;
+        chunk[n] = b'0';
+        return n + 1;
     }
     if x < 0.0 {
-        out.push(b'-');
+        chunk[n] = b'-';
+        n += 1;
     }
     // Decimal exponent estimate from the binary one: floor(e2·log10 2) via 78913/2^18
     // (exact for |e2| < 1700), corrected by the mantissa checks below.
@@ -521,36 +505,151 @@ pub fn push_sci(out: &mut Vec<u8>, x: f64) {
         e -= 1;
         m = scaled(e).clamp(1_000_000, 9_999_999);
     }
-    // Assemble "d.dddddde[-]x" on the stack and append it in one copy; digits two at a time.
-    let mut buf = [0u8; 16];
+    // "d.dddddde[-]x", digits two at a time.
     let lead = m / 1_000_000;
     let mut rest = m % 1_000_000;
-    buf[0] = b'0' + lead as u8;
-    buf[1] = b'.';
+    chunk[n] = b'0' + lead as u8;
+    chunk[n + 1] = b'.';
     for pair in (0..3).rev() {
         let k = (rest % 100) as usize * 2;
         rest /= 100;
-        buf[2 + 2 * pair] = DIGIT_PAIRS[k];
-        buf[3 + 2 * pair] = DIGIT_PAIRS[k + 1];
+        chunk[n + 2 + 2 * pair] = DIGIT_PAIRS[k];
+        chunk[n + 3 + 2 * pair] = DIGIT_PAIRS[k + 1];
     }
-    buf[8] = b'e';
-    let mut n = 9;
+    chunk[n + 8] = b'e';
+    n += 9;
     if e < 0 {
-        buf[n] = b'-';
+        chunk[n] = b'-';
         n += 1;
     }
-    let mut ea = e.unsigned_abs();
-    let start = n;
-    loop {
-        buf[n] = b'0' + (ea % 10) as u8;
-        n += 1;
-        ea /= 10;
-        if ea == 0 {
-            break;
+    let ea = e.unsigned_abs() as usize;
+    if ea < 10 {
+        chunk[n] = b'0' + ea as u8;
+        n + 1
+    } else if ea < 100 {
+        chunk[n..n + 2].copy_from_slice(&DIGIT_PAIRS[2 * ea..2 * ea + 2]);
+        n + 2
+    } else {
+        chunk[n] = b'0' + (ea / 100) as u8;
+        let k = 2 * (ea % 100);
+        chunk[n + 1..n + 3].copy_from_slice(&DIGIT_PAIRS[k..k + 2]);
+        n + 3
+    }
+}
+
+/// Appends `x` in scientific notation with 7 significant digits (`-1.234567e5`), `0` for
+/// zero and magnitudes below 1e-290, `NaN`/`inf`/`-inf` otherwise. Never allocates when
+/// `out` has 16 bytes of spare capacity.
+pub fn push_sci(out: &mut Vec<u8>, x: f64) {
+    let mut chunk = [0u8; FIELD];
+    let n = format_sci(&mut chunk, 0, x);
+    out.extend_from_slice(&chunk[..n]);
+}
+
+/// A CSV row being written into a preallocated buffer: each field is formatted into a
+/// fixed-width chunk on the stack and copied as a whole (no per-byte capacity checks, no
+/// variable-length copies); the cursor then advances by the field's length.
+struct RowWriter<'a> {
+    buf: &'a mut [u8],
+    len: usize,
+}
+
+impl RowWriter<'_> {
+    /// `,x` in the format of [`push_sci`].
+    fn sci(&mut self, x: f64) {
+        let mut chunk = [0u8; FIELD];
+        chunk[0] = b',';
+        let n = format_sci(&mut chunk, 1, x);
+        self.buf[self.len..self.len + FIELD].copy_from_slice(&chunk);
+        self.len += n;
+    }
+
+    /// `,v` (a small unsigned integer).
+    fn small(&mut self, v: u8) {
+        let mut chunk = [0u8; FIELD];
+        chunk[0] = b',';
+        let n = if v < 10 {
+            chunk[1] = b'0' + v;
+            2
+        } else {
+            let mut c = [0u8; 24];
+            let end = format_u64(&mut c, 0, u64::from(v));
+            chunk[1..=end].copy_from_slice(&c[..end]);
+            end + 1
+        };
+        self.buf[self.len..self.len + FIELD].copy_from_slice(&chunk);
+        self.len += n;
+    }
+
+    /// Raw bytes.
+    fn bytes(&mut self, b: &[u8]) {
+        self.buf[self.len..self.len + b.len()].copy_from_slice(b);
+        self.len += b.len();
+    }
+}
+
+/// Formats the CSV row of committed step `step` at `time` into `row` (grown once to
+/// [`row_capacity`], within the capacity [`RunLog::open`] reserved) and returns its length.
+/// The columns are those of the header: step, time (REAL*4 shortest form, as AQWA passed
+/// it), then per platform its 23 results and its per-leg strokes and forces.
+fn format_row(
+    row: &mut Vec<u8>,
+    step: u64,
+    time: f64,
+    platforms: &[Platform],
+    results: &[PlatformResult],
+    alarms: &[[super::platform::AlarmLevel; 3]],
+) -> usize {
+    let need = row_capacity(platforms);
+    if row.len() < need {
+        row.resize(need, 0);
+    }
+    let mut w = RowWriter { buf: row, len: 0 };
+    let mut head = [0u8; 24];
+    let end = format_u64(&mut head, 0, step);
+    w.bytes(&head[..end]);
+    w.bytes(b",");
+    // TIME arrives as REAL*4: its shortest round-trip form (≤ 48 bytes for any f32).
+    #[allow(clippy::cast_possible_truncation)]
+    let t32 = time as f32;
+    let mut tbuf = [0u8; 64];
+    let mut cursor = &mut tbuf[..];
+    let _ = write!(cursor, "{t32}");
+    let tlen = 64 - cursor.len();
+    w.bytes(&tbuf[..tlen]);
+    for ((p, r), a) in platforms.iter().zip(results).zip(alarms) {
+        for x in [
+            r.sd,
+            r.rate,
+            r.damp_level,
+            r.resilience_level,
+            r.damping,
+            r.stiffness,
+        ] {
+            w.sci(x);
+        }
+        for x in r.wrench {
+            w.sci(x);
+        }
+        for x in [r.pad_pull, r.pad_shear, r.power, r.ramp] {
+            w.sci(x);
+        }
+        w.small(u8::from(r.attached));
+        for q in Quantity::ALL {
+            w.small(a[q as usize] as u8);
+        }
+        for x in r.utilisation {
+            w.sci(x);
+        }
+        for x in &r.strokes[..p.legs] {
+            w.sci(*x);
+        }
+        for x in &r.leg_forces[..p.legs] {
+            w.sci(*x);
         }
     }
-    buf[start..n].reverse();
-    out.extend_from_slice(&buf[..n]);
+    w.bytes(b"\n");
+    w.len
 }
 
 #[cfg(test)]
@@ -580,6 +679,70 @@ mod tests {
             }
             x *= 3.7;
         }
+    }
+
+    /// The formatter before the fixed-width row buffer (a `Vec` push per byte group and a
+    /// division per number): the oracle the new one must match byte for byte.
+    fn reference_sci(x: f64) -> String {
+        if x.is_nan() {
+            return "NaN".into();
+        }
+        if x.is_infinite() {
+            return if x > 0.0 { "inf" } else { "-inf" }.into();
+        }
+        let a = x.abs();
+        if a < 1e-290 {
+            return "0".into();
+        }
+        let p10 = |e: i32| {
+            let k = e.unsigned_abs() as usize;
+            if k < 23 {
+                let p = 10f64.powi(i32::try_from(k).unwrap());
+                if e >= 0 { p } else { 1.0 / p }
+            } else {
+                10f64.powi(e)
+            }
+        };
+        let e2 = i32::try_from((a.to_bits() >> 52) & 0x7ff).unwrap() - 1023;
+        let mut e = (e2 * 78_913) >> 18;
+        let scaled = |e: i32| (a * p10(6 - e) + 0.5) as u64;
+        let mut m = scaled(e);
+        if m >= 10_000_000 {
+            e += 1;
+            m = scaled(e).min(9_999_999);
+        } else if m < 1_000_000 {
+            e -= 1;
+            m = scaled(e).clamp(1_000_000, 9_999_999);
+        }
+        let sign = if x < 0.0 { "-" } else { "" };
+        format!("{sign}{}.{:06}e{e}", m / 1_000_000, m % 1_000_000)
+    }
+
+    #[test]
+    fn fixed_width_formatter_matches_the_reference_byte_for_byte() {
+        // Powers of ten are exact below 1e23, so the reference's table is the same.
+        assert_eq!(10f64.powi(22), 1e22);
+        let mut x = 1.000_000_3e-300;
+        let mut n = 0;
+        while x < 1e300 {
+            for v in [
+                x,
+                -x,
+                x * 9.999_999_5,
+                x * 9.999_999_4,
+                x * 1.000_000_05,
+                x * 4.5e-7 + x,
+                -x * 0.123_456_75,
+            ] {
+                assert_eq!(sci(v), reference_sci(v), "{v:e}");
+                n += 1;
+            }
+            x *= 1.37;
+        }
+        for v in [0.0, -0.0, 1e-291, f64::NAN, f64::INFINITY, f64::MIN_POSITIVE, f64::MAX] {
+            assert_eq!(sci(v), reference_sci(v), "{v:e}");
+        }
+        assert!(n > 10_000);
     }
 
     #[test]

@@ -437,14 +437,20 @@ impl Plugin {
                 _ => &self.committed[i],
             };
             let p = &self.platforms[i];
-            self.platforms[i].evaluate(
-                i,
+            let control = platform::Control {
+                index: i,
+                config: ctrl_cfg,
+                levels: self.controllers[i].as_mut(),
+            };
+            let call = platform::PlatformCall {
+                body: &self.bodies[p.structure],
+                time: eval_time,
+                memory: base,
+            };
+            p.evaluate(
                 &self.settings,
-                ctrl_cfg,
-                self.controllers[i].as_mut(),
-                &self.bodies[p.structure],
-                eval_time,
-                base,
+                control,
+                &call,
                 &mut self.trial[i],
                 &mut self.results[i],
             )?;

@@ -21,7 +21,7 @@
 //! beyond its stroke limit releases it only when the leg has no end stop.
 
 use super::config::DeviationKind;
-use super::config::{Config, MAX_LEGS, PlatformConfig};
+use super::config::{Config, ControllerConfig, MAX_LEGS, PlatformConfig};
 use super::controller::{CoefficientController, fuzzy_inputs, map_level};
 use super::error::CoreError;
 use super::math::{BodyState, Mat3, Mat6, Real, Vec3, rotation, skew};
@@ -319,6 +319,140 @@ impl EvalSettings {
     }
 }
 
+/// The controller of one platform for one evaluation.
+pub struct Control<'a> {
+    /// The platform's index (its slot in the controller).
+    pub index: usize,
+    /// The controller settings: deviation kind, input scaling, coefficient ranges.
+    pub config: &'a ControllerConfig,
+    /// The source of the damping and resilience levels (the FIS, or constants).
+    pub levels: &'a mut dyn CoefficientController,
+}
+
+/// One call's inputs of one platform.
+#[derive(Debug, Clone, Copy)]
+pub struct PlatformCall<'a> {
+    /// The structure's pose and velocity (FRA).
+    pub body: &'a BodyState,
+    /// Evaluation time (s).
+    pub time: Real,
+    /// The memory the call starts from (committed, or the one before for a re-evaluation).
+    pub memory: &'a PlatformState,
+}
+
+/// The controller's output for one platform and call: its inputs, levels and coefficients.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Coefficients {
+    /// FIS input SD.
+    pub sd: Real,
+    /// FIS input rate.
+    pub rate: Real,
+    /// Damping level in [0, 1].
+    pub damp_level: Real,
+    /// Resilience level in [0, 1].
+    pub resilience_level: Real,
+    /// Leg damping coefficient c (N·s/m).
+    pub damping: Real,
+    /// Leg stiffness coefficient k (N/m).
+    pub stiffness: Real,
+}
+
+/// Kinematics of one leg at one pose (FRA).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegKinematics {
+    /// Lever arm from the COG to the pad joint, `R·(p_i − COG)` (m).
+    pub lever: Vec3,
+    /// Unit vector base → pad joint.
+    pub unit: Vec3,
+    /// Leg length (m).
+    pub length: Real,
+    /// Leg extension rate L̇ (m/s, positive = lengthening).
+    pub rate: Real,
+}
+
+/// Axial force of one leg (N, positive pushes the pad away from the quay).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegForce {
+    /// Stroke from mid-stroke (m).
+    pub stroke: Real,
+    /// Demanded (ramped, unsaturated) force (N): the leg-force utilisation's numerator.
+    pub demand: Real,
+    /// Delivered force after the capacities and the end stop (N).
+    pub delivered: Real,
+}
+
+/// The legs' loads on the hull summed leg by leg (FRA).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegLoads {
+    /// Force `Σ f_i u_i` (N).
+    pub force: Vec3,
+    /// Moment about the COG `Σ r_i × f_i u_i` (N·m).
+    pub moment: Vec3,
+    /// Moment about the pad centre (N·m); summed only when the pad has a radius.
+    pub pad_moment: Vec3,
+    /// Power absorbed, `−Σ f_i L̇_i` (W).
+    pub power: Real,
+    /// Lever arm of the pad centre (m).
+    lever_pad: Vec3,
+    /// Whether the pad moment is needed.
+    with_pad_moment: bool,
+}
+
+impl LegLoads {
+    /// No load yet; `lever_pad` is the pad centre's lever arm (m), `with_pad_moment` whether
+    /// to sum the moment about it.
+    #[must_use]
+    pub fn new(lever_pad: Vec3, with_pad_moment: bool) -> Self {
+        Self {
+            force: Vec3::zeros(),
+            moment: Vec3::zeros(),
+            pad_moment: Vec3::zeros(),
+            power: 0.0,
+            lever_pad,
+            with_pad_moment,
+        }
+    }
+
+    /// Adds the delivered force `f` (N) of a leg with kinematics `kin`.
+    pub fn add(&mut self, kin: &LegKinematics, f: Real) {
+        let fv = kin.unit * f;
+        self.force += fv;
+        self.moment += kin.lever.cross(&fv);
+        if self.with_pad_moment {
+            self.pad_moment += (kin.lever - self.lever_pad).cross(&fv);
+        }
+        self.power -= f * kin.rate;
+    }
+}
+
+/// The pad's loads and holding utilisation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PadCheck {
+    /// Force component pulling the hull toward the quay (N; negative = pushing).
+    pub pull: Real,
+    /// Force component tangential to the hull (N).
+    pub shear: Real,
+    /// Holding utilisation: the largest of suction, friction and peel (fraction).
+    pub utilisation: Real,
+}
+
+/// Ramp-in factor in [0, 1] after `elapsed` seconds attached, with ramp time `ramp_time`
+/// (s, 0 = off): the half cosine `½(1 − cos πs)`, s = elapsed / ramp time.
+#[must_use]
+pub fn ramp_factor(ramp_time: Real, elapsed: Real) -> Real {
+    if ramp_time > 0.0 {
+        let s = (elapsed / ramp_time).clamp(0.0, 1.0);
+        if s < 1.0 {
+            0.5 * (1.0 - (std::f64::consts::PI * s).cos())
+        } else {
+            // The ramp is complete: the same value (cos π = −1 exactly) without the cos.
+            1.0
+        }
+    } else {
+        1.0
+    }
+}
+
 fn v3(a: [Real; 3]) -> Vec3 {
     Vec3::new(a[0], a[1], a[2])
 }
@@ -406,171 +540,66 @@ impl Platform {
         (p, state)
     }
 
-    /// Evaluates the platform for one call: reads `input`, writes the successor state to
-    /// `output` and the forces to `res`. Pure with respect to `input` (no hidden memory), so
-    /// a corrector call can use it freely and discard `output`.
+    /// Evaluates the platform for one call: reads `call.memory`, writes the successor state
+    /// to `output` and the forces to `res`. Pure with respect to its inputs (no hidden
+    /// memory), so a corrector call can use it freely and discard `output`.
+    ///
+    /// The pipeline: the memory advanced to the pose ([`Platform::advance_memory`]), the
+    /// controller's coefficients ([`Platform::coefficients`]), the ramp ([`ramp_factor`]), then
+    /// per leg its kinematics ([`Platform::leg_kinematics`]) and force with limits
+    /// ([`Platform::leg_force`]) summed into the wrench ([`LegLoads`]), and last the pad check
+    /// ([`Platform::pad_check`]) that may release the pad.
     ///
     /// # Errors
     /// Controller errors ([`CoreError::FisEval`]).
-    #[allow(clippy::too_many_arguments)]
     pub fn evaluate(
         &self,
-        index: usize,
         settings: &EvalSettings,
-        ctrl_cfg: &super::config::ControllerConfig,
-        controller: &mut dyn CoefficientController,
-        body: &BodyState,
-        time: Real,
-        input: &PlatformState,
+        control: Control<'_>,
+        call: &PlatformCall<'_>,
         output: &mut PlatformState,
         res: &mut PlatformResult,
     ) -> Result<(), CoreError> {
-        *output = *input;
+        let (body, time) = (call.body, call.time);
+        *output = self.advance_memory(settings, body, time, call.memory);
         *res = PlatformResult::default();
-        let pose = pose_of(body);
-        if !output.attached
-            && self.reattach_delay >= 0.0
-            && time - output.release_time >= self.reattach_delay
-            && self.stroke_utilisation(body) <= settings.warning
-        {
-            output.attached = true;
-            output.attach_time = time;
-            output.balance = pose;
-        }
-        let dt = (time - input.time).max(0.0);
-        if output.attached && settings.balance_time_constant > 0.0 && dt > 0.0 {
-            let alpha = 1.0 - (-dt / settings.balance_time_constant).exp();
-            for (b, p) in output.balance.iter_mut().zip(pose.iter()) {
-                *b += alpha * (p - *b);
-            }
-        }
-        let moved = output.balance != input.balance;
-        if moved {
-            let b = &output.balance;
-            output.balance_rotation = rotation(b[3], b[4], b[5]);
-        }
-        if moved || output.rest_cog != body.cog {
-            // The balance pose (or the COG) moved: recompute the cached rest geometry.
-            let b = &output.balance;
-            let bal = BodyState {
-                position: Vec3::new(b[0], b[1], b[2]),
-                angles: Vec3::new(b[3], b[4], b[5]),
-                linvel: Vec3::zeros(),
-                angvel: Vec3::zeros(),
-                cog: body.cog,
-                rotation: output.balance_rotation,
-            };
-            for i in 0..self.legs {
-                output.rest_length[i] =
-                    (bal.point(&self.pad_joints[i]) - self.base_joints[i]).norm();
-            }
-            output.rest_pad = bal.point(&self.pad_centre);
-            output.rest_cog = body.cog;
-        }
-        output.time = time;
-
-        let (dev, vel) = if ctrl_cfg.deviation == DeviationKind::Rotation {
-            let b = &output.balance;
-            (body.angles - Vec3::new(b[3], b[4], b[5]), body.angvel)
-        } else {
-            let r = body.lever(&self.pad_centre);
-            (
-                body.position + r - output.rest_pad,
-                body.linvel + body.angvel.cross(&r),
-            )
-        };
-        let fi = fuzzy_inputs(ctrl_cfg, &dev, &vel);
-        let [ld, lr] = controller.levels(index, fi.sd, fi.rate)?;
-        res.sd = fi.sd;
-        res.rate = fi.rate;
-        res.damp_level = ld;
-        res.resilience_level = lr;
-        res.damping = map_level(ld, ctrl_cfg.damping_range);
-        res.stiffness = map_level(lr, ctrl_cfg.stiffness_range);
+        let co = self.coefficients(control, body, output)?;
+        res.sd = co.sd;
+        res.rate = co.rate;
+        res.damp_level = co.damp_level;
+        res.resilience_level = co.resilience_level;
+        res.damping = co.damping;
+        res.stiffness = co.stiffness;
         res.attached = output.attached;
         if !output.attached {
             output.alarms = [AlarmLevel::Normal; 3];
             return Ok(());
         }
-        res.ramp = if settings.ramp_time > 0.0 {
-            let s = ((time - output.attach_time) / settings.ramp_time).clamp(0.0, 1.0);
-            if s < 1.0 {
-                0.5 * (1.0 - (std::f64::consts::PI * s).cos())
-            } else {
-                // The ramp is complete: the same value (cos π = −1 exactly) without the cos.
-                1.0
-            }
-        } else {
-            1.0
-        };
+        res.ramp = ramp_factor(settings.ramp_time, time - output.attach_time);
 
-        let (c, k) = (res.damping, res.stiffness);
-        let mut force = Vec3::zeros();
-        let mut moment = Vec3::zeros();
-        // Moment about the pad centre (for the pad's peel capacity).
-        let r_pad = body.lever(&self.pad_centre);
-        let mut pad_moment = Vec3::zeros();
+        let mut loads = LegLoads::new(body.lever(&self.pad_centre), self.pad_radius.is_some());
         let (mut u_stroke, mut u_leg): (Real, Real) = (0.0, 0.0);
         for i in 0..self.legs {
-            let p = &self.pad_joints[i];
-            let r = body.lever(p);
-            let x = body.position + r;
-            let v = body.linvel + body.angvel.cross(&r);
-            let d = x - self.base_joints[i];
-            let len = d.norm();
-            let u = d / len;
-            let ldot = u.dot(&v);
-            let l0 = output.rest_length[i];
-            let mut f = -k * (len - l0) - c * ldot;
-            if self.preload_leg_force != 0.0 {
-                f += self.preload_leg_force;
-            }
-            if self.friction_force > 0.0 {
-                f -= self.friction_force * (ldot / self.friction_velocity).tanh();
-            }
-            let stroke = len - self.mid_length[i];
-            u_stroke = u_stroke.max(stroke.abs() / self.stroke_limit);
-            let f_ramped = f * res.ramp;
-            u_leg = u_leg.max(if f_ramped >= 0.0 {
-                f_ramped / self.push_capacity
-            } else {
-                -f_ramped / self.pull_capacity
-            });
-            let f_out = if !settings.limits {
-                f_ramped
-            } else if self.end_stop.is_none() {
-                f_ramped.clamp(-self.pull_capacity, self.push_capacity)
-            } else {
-                // The stop loads the same leg structure: the total stays within its rating.
-                let actuator = f_ramped.clamp(-self.pull_capacity, self.push_capacity);
-                (actuator + self.end_stop_force(stroke, ldot))
-                    .clamp(-self.pull_capacity, self.push_capacity)
-            };
-            res.strokes[i] = stroke;
-            res.leg_forces[i] = f_out;
-            let fv = u * f_out;
-            force += fv;
-            moment += r.cross(&fv);
-            if self.pad_radius.is_some() {
-                pad_moment += (r - r_pad).cross(&fv);
-            }
-            res.power -= f_out * ldot;
+            let kin = self.leg_kinematics(body, i);
+            let leg = self.leg_force(
+                settings.limits,
+                &co,
+                res.ramp,
+                &kin,
+                output.rest_length[i],
+                i,
+            );
+            u_stroke = u_stroke.max(leg.stroke.abs() / self.stroke_limit);
+            u_leg = u_leg.max(self.leg_utilisation(leg.demand));
+            res.strokes[i] = leg.stroke;
+            res.leg_forces[i] = leg.delivered;
+            loads.add(&kin, leg.delivered);
         }
-        let n = body.rotation * self.pad_normal;
-        let pull = force.dot(&n);
-        let shear = (force - n * pull).norm();
-        let contact = self.normal_capacity - pull;
-        let u_normal = pull.max(0.0) / self.normal_capacity;
-        let u_shear = if contact > 0.0 {
-            shear / (self.friction_coefficient * contact)
-        } else {
-            0.0
-        };
-        let u_moment = self.moment_utilisation(&pad_moment, &n, pull);
-        let u_hold = u_normal.max(u_shear).max(u_moment);
-        res.pad_pull = pull;
-        res.pad_shear = shear;
-        res.utilisation = [u_stroke, u_leg, u_hold];
+        res.power = loads.power;
+        let pad = self.pad_check(&loads, body);
+        res.pad_pull = pad.pull;
+        res.pad_shear = pad.shear;
+        res.utilisation = [u_stroke, u_leg, pad.utilisation];
         for q in Quantity::ALL {
             output.alarms[q as usize] = AlarmLevel::of(
                 res.utilisation[q as usize],
@@ -578,13 +607,8 @@ impl Platform {
                 settings.critical,
             );
         }
-        let stroke_releases = self.end_stop.is_none() && u_stroke > 1.0;
-        if settings.limits && (stroke_releases || u_hold > 1.0) {
-            res.released_by = Some(if u_hold > 1.0 {
-                Quantity::Holding
-            } else {
-                Quantity::Stroke
-            });
+        if let Some(q) = self.release_cause(settings.limits, u_stroke, pad.utilisation) {
+            res.released_by = Some(q);
             output.attached = false;
             output.release_time = time;
             output.releases += 1;
@@ -593,8 +617,206 @@ impl Platform {
             res.power = 0.0;
             return Ok(());
         }
-        res.wrench = [force.x, force.y, force.z, moment.x, moment.y, moment.z];
+        let (f, m) = (loads.force, loads.moment);
+        res.wrench = [f.x, f.y, f.z, m.x, m.y, m.z];
         Ok(())
+    }
+
+    /// Pipeline step 1, pose → memory: `memory` advanced to the pose `body` at `time` (s):
+    /// the pad re-attaches when its delay has passed and the hull is within reach, the balance
+    /// pose follows the hull with its time constant, and the cached rest geometry (rest
+    /// lengths, rest pad centre) is recomputed when the balance pose or the COG moved.
+    #[must_use]
+    pub fn advance_memory(
+        &self,
+        settings: &EvalSettings,
+        body: &BodyState,
+        time: Real,
+        memory: &PlatformState,
+    ) -> PlatformState {
+        let mut out = *memory;
+        let pose = pose_of(body);
+        if !out.attached
+            && self.reattach_delay >= 0.0
+            && time - out.release_time >= self.reattach_delay
+            && self.stroke_utilisation(body) <= settings.warning
+        {
+            out.attached = true;
+            out.attach_time = time;
+            out.balance = pose;
+        }
+        let dt = (time - memory.time).max(0.0);
+        if out.attached && settings.balance_time_constant > 0.0 && dt > 0.0 {
+            let alpha = 1.0 - (-dt / settings.balance_time_constant).exp();
+            for (b, p) in out.balance.iter_mut().zip(pose.iter()) {
+                *b += alpha * (p - *b);
+            }
+        }
+        let moved = out.balance != memory.balance;
+        if moved {
+            let b = &out.balance;
+            out.balance_rotation = rotation(b[3], b[4], b[5]);
+        }
+        if moved || out.rest_cog != body.cog {
+            // The balance pose (or the COG) moved: recompute the cached rest geometry.
+            let b = &out.balance;
+            let bal = BodyState {
+                position: Vec3::new(b[0], b[1], b[2]),
+                angles: Vec3::new(b[3], b[4], b[5]),
+                linvel: Vec3::zeros(),
+                angvel: Vec3::zeros(),
+                cog: body.cog,
+                rotation: out.balance_rotation,
+            };
+            for i in 0..self.legs {
+                out.rest_length[i] = (bal.point(&self.pad_joints[i]) - self.base_joints[i]).norm();
+            }
+            out.rest_pad = bal.point(&self.pad_centre);
+            out.rest_cog = body.cog;
+        }
+        out.time = time;
+        out
+    }
+
+    /// Pipeline step 2, deviation → coefficients: the FIS inputs from the pad's deviation
+    /// from its balance (or the hull's rotation, per the controller's deviation kind) and the
+    /// levels and leg coefficients `control` gives for them.
+    ///
+    /// # Errors
+    /// Controller errors ([`CoreError::FisEval`]).
+    pub fn coefficients(
+        &self,
+        control: Control<'_>,
+        body: &BodyState,
+        memory: &PlatformState,
+    ) -> Result<Coefficients, CoreError> {
+        let cfg = control.config;
+        let (dev, vel) = if cfg.deviation == DeviationKind::Rotation {
+            let b = &memory.balance;
+            (body.angles - Vec3::new(b[3], b[4], b[5]), body.angvel)
+        } else {
+            let r = body.lever(&self.pad_centre);
+            (
+                body.position + r - memory.rest_pad,
+                body.linvel + body.angvel.cross(&r),
+            )
+        };
+        let fi = fuzzy_inputs(cfg, &dev, &vel);
+        let [ld, lr] = control.levels.levels(control.index, fi.sd, fi.rate)?;
+        Ok(Coefficients {
+            sd: fi.sd,
+            rate: fi.rate,
+            damp_level: ld,
+            resilience_level: lr,
+            damping: map_level(ld, cfg.damping_range),
+            stiffness: map_level(lr, cfg.stiffness_range),
+        })
+    }
+
+    /// Pipeline step 3, leg kinematics: lever arm, unit vector, length and rate of leg `i`
+    /// at the pose `body`.
+    #[must_use]
+    pub fn leg_kinematics(&self, body: &BodyState, i: usize) -> LegKinematics {
+        let r = body.lever(&self.pad_joints[i]);
+        let x = body.position + r;
+        let v = body.linvel + body.angvel.cross(&r);
+        let d = x - self.base_joints[i];
+        let length = d.norm();
+        let unit = d / length;
+        LegKinematics {
+            lever: r,
+            unit,
+            length,
+            rate: unit.dot(&v),
+        }
+    }
+
+    /// Pipeline step 4, leg force with limits: the spring-damper, preload and friction force
+    /// of leg `i` with coefficients `co`, scaled by `ramp`, then (with `limits`) saturated at
+    /// the leg's capacities with its end stop added. `rest_length` is the leg's L0 (m).
+    #[must_use]
+    pub fn leg_force(
+        &self,
+        limits: bool,
+        co: &Coefficients,
+        ramp: Real,
+        kin: &LegKinematics,
+        rest_length: Real,
+        i: usize,
+    ) -> LegForce {
+        let (len, ldot) = (kin.length, kin.rate);
+        let mut f = -co.stiffness * (len - rest_length) - co.damping * ldot;
+        if self.preload_leg_force != 0.0 {
+            f += self.preload_leg_force;
+        }
+        if self.friction_force > 0.0 {
+            // tanh once per leg and call: the smooth Coulomb law of the auxiliary branches.
+            f -= self.friction_force * (ldot / self.friction_velocity).tanh();
+        }
+        let stroke = len - self.mid_length[i];
+        let demand = f * ramp;
+        let delivered = if !limits {
+            demand
+        } else if self.end_stop.is_none() {
+            demand.clamp(-self.pull_capacity, self.push_capacity)
+        } else {
+            // The stop loads the same leg structure: the total stays within its rating.
+            let actuator = demand.clamp(-self.pull_capacity, self.push_capacity);
+            (actuator + self.end_stop_force(stroke, ldot))
+                .clamp(-self.pull_capacity, self.push_capacity)
+        };
+        LegForce {
+            stroke,
+            demand,
+            delivered,
+        }
+    }
+
+    /// Utilisation of a demanded leg force (N): over the push capacity when it pushes, the
+    /// pull capacity when it pulls.
+    #[must_use]
+    pub fn leg_utilisation(&self, demand: Real) -> Real {
+        if demand >= 0.0 {
+            demand / self.push_capacity
+        } else {
+            -demand / self.pull_capacity
+        }
+    }
+
+    /// Pipeline step 5, pad check: the pull, shear and holding utilisation (suction,
+    /// friction and peel) of the pad under the summed leg loads at the pose `body`.
+    #[must_use]
+    pub fn pad_check(&self, loads: &LegLoads, body: &BodyState) -> PadCheck {
+        let n = body.rotation * self.pad_normal;
+        let pull = loads.force.dot(&n);
+        let shear = (loads.force - n * pull).norm();
+        let contact = self.normal_capacity - pull;
+        let u_normal = pull.max(0.0) / self.normal_capacity;
+        let u_shear = if contact > 0.0 {
+            shear / (self.friction_coefficient * contact)
+        } else {
+            0.0
+        };
+        let u_moment = self.moment_utilisation(&loads.pad_moment, &n, pull);
+        PadCheck {
+            pull,
+            shear,
+            utilisation: u_normal.max(u_shear).max(u_moment),
+        }
+    }
+
+    /// What releases the pad, with `limits` on: the holding capacity exceeded, or the stroke
+    /// limit exceeded by a leg without an end stop; `None` when the pad holds.
+    #[must_use]
+    pub fn release_cause(&self, limits: bool, u_stroke: Real, u_hold: Real) -> Option<Quantity> {
+        let stroke_releases = self.end_stop.is_none() && u_stroke > 1.0;
+        if !limits || !(stroke_releases || u_hold > 1.0) {
+            None
+        } else if u_hold > 1.0 {
+            Some(Quantity::Holding)
+        } else {
+            Some(Quantity::Stroke)
+        }
     }
 
     /// Axial force of a leg's end stop (N, positive pushes the pad away from the quay) at
@@ -692,14 +914,20 @@ mod tests {
             damp: 0.5,
             resilience: 0.5,
         };
+        let control = Control {
+            index: 0,
+            config: &c.controller,
+            levels: &mut ctl,
+        };
+        let call = PlatformCall {
+            body: b,
+            time: t,
+            memory: s,
+        };
         p.evaluate(
-            0,
             &EvalSettings::from_config(c),
-            &c.controller,
-            &mut ctl,
-            b,
-            t,
-            s,
+            control,
+            &call,
             &mut out,
             &mut res,
         )
@@ -1056,6 +1284,177 @@ mod tests {
             (st.detached_steps, st.releases, st.reattachments),
             (2, 1, 1)
         );
+    }
+
+    fn ctl(c: &Config) -> (ConstantController, ControllerConfig) {
+        let levels = ConstantController {
+            damp: 0.25,
+            resilience: 0.75,
+        };
+        (levels, c.controller.clone())
+    }
+
+    #[test]
+    fn pipeline_leg_kinematics_is_the_rigid_body_point_and_rate() {
+        let (_, p, _, _) = setup("");
+        let b = BodyState::new(
+            &[0.1, -0.2, 0.05, 0.01, -0.02, 0.03],
+            &[0.3, -0.1, 0.02, 0.001, 0.002, -0.004],
+            &[0.0, 0.0, 5.0],
+        );
+        for i in 0..p.legs {
+            let k = p.leg_kinematics(&b, i);
+            let d = b.point(&p.pad_joints[i]) - p.base_joints[i];
+            assert!((k.length - d.norm()).abs() < 1e-12);
+            assert!((k.unit - d / d.norm()).norm() < 1e-12);
+            assert!((k.rate - k.unit.dot(&b.point_velocity(&p.pad_joints[i]))).abs() < 1e-12);
+            assert!((k.lever - b.lever(&p.pad_joints[i])).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn pipeline_leg_force_is_spring_damper_friction_then_limits() {
+        let stop = ",\"end_stop\":{\"stiffness\":1e7,\"damping\":0},\"leg_capacity\":1e6";
+        let (_, mut p, _) = with("", stop);
+        p.friction_force = 100.0;
+        p.friction_velocity = 0.5;
+        let co = Coefficients {
+            damping: 2.0e3,
+            stiffness: 1.0e5,
+            ..Coefficients::default()
+        };
+        let l0 = p.mid_length[0];
+        let kin = |length: Real, rate: Real| LegKinematics {
+            lever: Vec3::zeros(),
+            unit: Vec3::y(),
+            length,
+            rate,
+        };
+        // Within the stroke: −k·ΔL − c·L̇ − F·tanh(L̇/v), ramped.
+        let f = p.leg_force(true, &co, 0.5, &kin(l0 + 0.1, 0.2), l0, 0);
+        let expect = 0.5 * (-1.0e5 * 0.1 - 2.0e3 * 0.2 - 100.0 * (0.2f64 / 0.5).tanh());
+        assert!((f.demand - expect).abs() < 1e-9 && f.delivered == f.demand);
+        assert!((f.stroke - 0.1).abs() < 1e-12);
+        // Past the stroke the stop pushes back; the total stays within the capacity.
+        let f = p.leg_force(true, &co, 1.0, &kin(l0 + p.stroke_limit + 0.01, 0.0), l0, 0);
+        assert!(
+            (f.delivered - (f.demand - 1.0e7 * 0.01)).abs() < 1e-6,
+            "{f:?}"
+        );
+        let f = p.leg_force(true, &co, 1.0, &kin(l0 + p.stroke_limit + 1.0, 0.0), l0, 0);
+        assert_eq!(f.delivered, -1.0e6);
+        // Limits off: the demand is delivered as is, without the stop.
+        let f = p.leg_force(false, &co, 1.0, &kin(l0 + p.stroke_limit + 1.0, 0.0), l0, 0);
+        assert_eq!(f.delivered, f.demand);
+        assert!((p.leg_utilisation(-2.0e5) - 0.2).abs() < 1e-15);
+        assert!((p.leg_utilisation(5.0e5) - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn pipeline_ramp_is_a_half_cosine_and_off_at_zero_time() {
+        assert_eq!(ramp_factor(0.0, 3.0), 1.0);
+        assert_eq!(ramp_factor(10.0, -1.0), 0.0);
+        assert!((ramp_factor(10.0, 5.0) - 0.5).abs() < 1e-15);
+        assert!(
+            (ramp_factor(10.0, 2.5) - 0.5 * (1.0 - (0.25 * std::f64::consts::PI).cos())).abs()
+                < 1e-15
+        );
+        assert_eq!(ramp_factor(10.0, 10.0), 1.0);
+    }
+
+    #[test]
+    fn pipeline_leg_loads_sum_force_moment_and_power() {
+        let lever_pad = Vec3::new(1.0, 0.0, 0.0);
+        let mut loads = LegLoads::new(lever_pad, true);
+        let a = LegKinematics {
+            lever: Vec3::new(1.0, 1.0, 0.0),
+            unit: Vec3::y(),
+            length: 3.0,
+            rate: 0.5,
+        };
+        let b = LegKinematics {
+            lever: Vec3::new(0.0, 0.0, 2.0),
+            unit: Vec3::x(),
+            length: 3.0,
+            rate: -0.25,
+        };
+        loads.add(&a, 10.0);
+        loads.add(&b, -4.0);
+        assert_eq!(loads.force, Vec3::new(-4.0, 10.0, 0.0));
+        let m = a.lever.cross(&(Vec3::y() * 10.0)) + b.lever.cross(&(Vec3::x() * -4.0));
+        assert_eq!(loads.moment, m);
+        let mp = (a.lever - lever_pad).cross(&(Vec3::y() * 10.0))
+            + (b.lever - lever_pad).cross(&(Vec3::x() * -4.0));
+        assert_eq!(loads.pad_moment, mp);
+        assert_eq!(loads.power, -(10.0 * 0.5) - (-4.0 * -0.25));
+        let mut no_pad = LegLoads::new(lever_pad, false);
+        no_pad.add(&a, 10.0);
+        assert_eq!(no_pad.pad_moment, Vec3::zeros());
+    }
+
+    #[test]
+    fn pipeline_pad_check_splits_pull_and_shear_and_release_cause_ranks_holding_first() {
+        let (_, p, _) = with(
+            "",
+            ",\"pad\":{\"normal_capacity\":1e4,\"friction_coefficient\":0.5}",
+        );
+        let body = sway(0.0);
+        let mut loads = LegLoads::new(Vec3::zeros(), false);
+        loads.force = Vec3::new(3.0e3, 4.0e3, 0.0);
+        let pad = p.pad_check(&loads, &body);
+        assert_eq!((pad.pull, pad.shear), (4.0e3, 3.0e3));
+        // max(pull / N, shear / (μ (N − pull))) = max(0.4, 3e3 / 3e3).
+        assert!((pad.utilisation - 1.0).abs() < 1e-12);
+        assert_eq!(p.release_cause(true, 0.5, 1.1), Some(Quantity::Holding));
+        assert_eq!(p.release_cause(true, 1.2, 1.1), Some(Quantity::Holding));
+        assert_eq!(p.release_cause(true, 1.2, 0.5), Some(Quantity::Stroke));
+        assert_eq!(p.release_cause(true, 0.9, 0.9), None);
+        assert_eq!(p.release_cause(false, 2.0, 2.0), None);
+    }
+
+    #[test]
+    fn pipeline_memory_reattaches_and_tracks_the_balance() {
+        let (c, p, s) = with("\"balance\":{\"time_constant\":10},", "");
+        let settings = EvalSettings::from_config(&c);
+        let body = sway(-0.05);
+        // Attached: the balance moves 1 − e^(−dt/τ) of the way and the rest geometry follows.
+        let m = p.advance_memory(&settings, &body, 1.0, &s);
+        let alpha = 1.0 - (-0.1f64).exp();
+        assert!((m.balance[1] + 0.05 * alpha).abs() < 1e-15 && m.time == 1.0);
+        assert_ne!(m.rest_pad, s.rest_pad);
+        // Released long enough ago and within reach: re-attaches at the current pose.
+        let released = PlatformState {
+            attached: false,
+            release_time: 0.0,
+            ..s
+        };
+        let m = p.advance_memory(&settings, &body, 31.0, &released);
+        assert!(m.attached && m.attach_time == 31.0 && m.balance[1] == -0.05);
+        let early = p.advance_memory(&settings, &body, 10.0, &released);
+        assert!(!early.attached);
+    }
+
+    #[test]
+    fn pipeline_coefficients_map_the_levels_onto_the_ranges() {
+        let (c, p, s, body) = setup("");
+        let (mut levels, cfg) = ctl(&c);
+        let control = Control {
+            index: 0,
+            config: &cfg,
+            levels: &mut levels,
+        };
+        let co = p.coefficients(control, &sway(-0.2), &s).unwrap();
+        assert_eq!(co.damp_level, 0.25);
+        assert_eq!(co.damping, map_level(0.25, cfg.damping_range));
+        assert_eq!(co.stiffness, map_level(0.75, cfg.stiffness_range));
+        assert!((co.sd - 0.2 / cfg.allowable_excursion).abs() < 1e-12);
+        let (mut levels, _) = ctl(&c);
+        let control = Control {
+            index: 0,
+            config: &cfg,
+            levels: &mut levels,
+        };
+        assert_eq!(p.coefficients(control, &body, &s).unwrap().sd, 0.0);
     }
 
     #[test]

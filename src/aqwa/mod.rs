@@ -22,6 +22,7 @@
 
 pub mod codes;
 pub mod convert;
+pub mod deck;
 pub mod diag;
 mod dll;
 pub mod error;

@@ -10,6 +10,7 @@
 //! the summary and flushes the logs.
 
 pub mod config;
+pub mod config_check;
 pub mod controller;
 pub mod error;
 pub mod files;

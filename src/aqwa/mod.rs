@@ -19,6 +19,9 @@
 //! (a caught panic is answered by [`run::Run::panicked`]), with no `unsafe`. Core errors map to
 //! `ERRORFLAG` numbers with [`codes::core_code`], front-end errors with [`codes::code`]; the
 //! IUFC/RUFC cards apply with [`overrides::apply`].
+//!
+//! [`deck`] reads an AQWA input deck for what the plugin depends on, and [`validate`] runs
+//! every MODE 0 check without AQWA (`fuzzymoor validate`).
 
 pub mod codes;
 pub mod convert;
@@ -32,3 +35,4 @@ pub mod protocol;
 pub mod run;
 pub mod selftest;
 pub mod server;
+pub mod validate;

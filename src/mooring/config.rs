@@ -97,6 +97,27 @@ impl ConfigSearch {
             return LoadedConfig::read(p, source);
         }
         let mut tried = Vec::new();
+        for (p, src) in self.candidates() {
+            // Anything at the name counts as found: a directory or FIFO called
+            // `fuzzymoor.json` is reported as what it is, not skipped as "not found".
+            if p.exists() {
+                return LoadedConfig::read(&p, src);
+            }
+            tried.push(p.display().to_string());
+        }
+        if tried.is_empty() {
+            tried.push(format!("{CONFIG_ENV} unset, no working directory"));
+        }
+        Err(CoreError::ConfigNotFound {
+            tried: tried.join("; "),
+        })
+    }
+
+    /// The files the search tries after the explicit file and `FUZZYMOOR_CONFIG`, in order:
+    /// `fuzzymoor.json` in the working directory, beside each `.DAT` on the command line,
+    /// beside the library. The first that exists is used.
+    #[must_use]
+    pub fn candidates(&self) -> Vec<(PathBuf, ConfigSource)> {
         let mut candidates: Vec<(PathBuf, ConfigSource)> = Vec::new();
         if let Some(wd) = &self.working_dir {
             candidates.push((wd.join(CONFIG_FILE_NAME), ConfigSource::WorkingDir));
@@ -126,20 +147,7 @@ impl ConfigSearch {
         if let Some(ld) = &self.library_dir {
             candidates.push((ld.join(CONFIG_FILE_NAME), ConfigSource::BesideLibrary));
         }
-        for (p, src) in candidates {
-            // Anything at the name counts as found: a directory or FIFO called
-            // `fuzzymoor.json` is reported as what it is, not skipped as "not found".
-            if p.exists() {
-                return LoadedConfig::read(&p, src);
-            }
-            tried.push(p.display().to_string());
-        }
-        if tried.is_empty() {
-            tried.push(format!("{CONFIG_ENV} unset, no working directory"));
-        }
-        Err(CoreError::ConfigNotFound {
-            tried: tried.join("; "),
-        })
+        candidates
     }
 }
 

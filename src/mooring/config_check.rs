@@ -228,17 +228,18 @@ pub fn check(text: &str, path: &Path, source: ConfigSource) -> ConfigCheck {
 }
 
 /// Checks of the pad placement that need each structure's centre of gravity `cogs[s - 1]`
-/// (definition axes, m): the pad centre must lie on the side of the COG its normal points to
+/// (definition axes, m; `None` when unknown): the pad centre must lie on the side of the COG its normal points to
 /// (the normal points from the hull toward the quay, so a pad whose normal points back
 /// across the COG is on the far side of the hull or has its normal reversed). Platforms on a
-/// structure outside `cogs` are skipped (MODE 0 reports the structure number itself).
+/// structure outside `cogs` or with an unknown COG are skipped (MODE 0 reports the structure
+/// number itself).
 #[must_use]
-pub fn placement_problems(loaded: &LoadedConfig, cogs: &[[f64; 3]]) -> Vec<CoreError> {
+pub fn placement_problems(loaded: &LoadedConfig, cogs: &[Option<[f64; 3]>]) -> Vec<CoreError> {
     let mut out = Vec::new();
     for (i, p) in loaded.config.platforms.iter().enumerate() {
         let Some(cog) = usize::try_from(p.structure - 1)
             .ok()
-            .and_then(|s| cogs.get(s))
+            .and_then(|s| cogs.get(s).copied().flatten())
         else {
             continue;
         };
@@ -363,9 +364,9 @@ mod tests {
     #[test]
     fn the_pad_must_face_away_from_the_cog() {
         let c = run(GOOD).config.unwrap();
-        assert!(placement_problems(&c, &[[0.0, 0.0, 5.96]]).is_empty());
+        assert!(placement_problems(&c, &[Some([0.0, 0.0, 5.96])]).is_empty());
         // COG beyond the pads (the hull side at y = 25 m, COG at y = 30 m): both face inward.
-        let p = placement_problems(&c, &[[0.0, 30.0, 0.0]]);
+        let p = placement_problems(&c, &[Some([0.0, 30.0, 0.0])]);
         assert_eq!(p.len(), 2);
         assert!(
             p[0].to_string()
@@ -373,5 +374,6 @@ mod tests {
         );
         // A structure the COG list does not have is left to MODE 0.
         assert!(placement_problems(&c, &[]).is_empty());
+        assert!(placement_problems(&c, &[None]).is_empty());
     }
 }

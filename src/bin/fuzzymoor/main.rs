@@ -3,7 +3,11 @@
 //! ```text
 //! fuzzymoor serve [--config PATH] [--host ADDR] [--port N] [--details-file PATH]
 //!                 [--max-connections N] [--log-dir DIR] [--read-timeout SECONDS]
+//! fuzzymoor validate [CONFIG] [--dat FILE.DAT] [--structure N]
 //! ```
+//!
+//! `validate` runs every check of MODE 0 without AQWA and lists every problem: exit 0 when
+//! valid, 1 with problems, 2 for a bad command line.
 //!
 //! `serve` is AQWA's external-force server (`OPTIONS SUFC` in Deck 0): every AQWA run that
 //! connects gets its own mooring plugin, answering each call as the `USER_FORCE` DLL does.
@@ -18,6 +22,8 @@ use std::time::Duration;
 
 use clap::{Args, Parser, Subcommand};
 use user_force64::aqwa::server::{DETAILS_FILE_NAME, ServeOptions, Server};
+use user_force64::aqwa::validate::Options;
+use user_force64::mooring::config::ConfigSearch;
 
 /// The fuzzymoor active-mooring plugin's tool.
 #[derive(Debug, Parser)]
@@ -35,6 +41,60 @@ enum Command {
     /// concurrently, each with its own plugin state and log files, and logs every event to
     /// DIR/fuzzymoor-serve.log. Stops cleanly on SIGINT/SIGTERM (Ctrl+C / Ctrl+Break).
     Serve(ServeArgs),
+    /// Check a configuration (and an AQWA deck) as MODE 0 would, without AQWA.
+    ///
+    /// Reports the configuration search in the DLL's order, every problem of the JSON file,
+    /// the .fis binding, the IUFC/RUFC records and Deck 0 options of the deck, the effective
+    /// configuration with one table per platform, and the log files the run will write; then
+    /// runs MODE 0 itself (logs to a temporary folder). Exit 0 valid, 1 problems, 2 bad
+    /// command line.
+    Validate(ValidateArgs),
+}
+
+#[derive(Debug, Args)]
+struct ValidateArgs {
+    /// The configuration to check [default: the file the DLL would find, the deck's folder
+    /// standing for AQWA's working folder]
+    #[arg(value_name = "CONFIG")]
+    config: Option<PathBuf>,
+    /// The AQWA input deck of the run: its Deck 0 OPTIONS (FDLL/SUFC), structures and COGs,
+    /// IUFC/RUFC records and time step are checked and used
+    #[arg(long, value_name = "FILE.DAT")]
+    dat: Option<PathBuf>,
+    /// NSTRUC, the number of structures, when no deck gives it [default: the highest
+    /// structure the platforms name]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100))]
+    structure: Option<u64>,
+}
+
+fn validate(a: ValidateArgs) -> ExitCode {
+    for (what, p) in [("CONFIG", &a.config), ("--dat", &a.dat)] {
+        if let Some(p) = p
+            && !p.exists()
+        {
+            eprintln!(
+                "fuzzymoor validate: error: {what} {} does not exist",
+                p.display()
+            );
+            return ExitCode::from(2);
+        }
+    }
+    let library_dir = std::env::current_exe()
+        .ok()
+        .and_then(|e| e.parent().map(std::path::Path::to_path_buf));
+    let options = Options {
+        config: a.config,
+        dat: a.dat,
+        structures: a.structure.and_then(|n| usize::try_from(n).ok()),
+        search: ConfigSearch::from_process(library_dir),
+    };
+    let report = user_force64::aqwa::validate::validate(&options);
+    print!("{}", report.text);
+    if report.errors.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
 }
 
 #[derive(Debug, Args)]
@@ -124,12 +184,18 @@ fn main() -> ExitCode {
             let text = e.render().to_string();
             let cause = text.lines().next().unwrap_or("bad command line");
             let cause = cause.strip_prefix("error: ").unwrap_or(cause);
-            eprintln!("fuzzymoor serve: error: {cause}");
-            eprintln!("Try 'fuzzymoor serve --help'.");
+            let sub = if std::env::args().nth(1).as_deref() == Some("validate") {
+                "validate"
+            } else {
+                "serve"
+            };
+            eprintln!("fuzzymoor {sub}: error: {cause}");
+            eprintln!("Try 'fuzzymoor {sub} --help'.");
             return ExitCode::from(2);
         }
     };
     match cli.command {
         Command::Serve(a) => serve(a),
+        Command::Validate(a) => validate(a),
     }
 }

@@ -420,6 +420,27 @@ impl Case {
         Ok(case)
     }
 
+    /// A case given as the JSON value of the fields read from `file` (a study file without its
+    /// `grid`): relative paths resolve from the file's folder, as in [`Case::from_file`].
+    pub fn from_value_at(value: serde_json::Value, file: &Path) -> Result<Self, CaseError> {
+        let err = |message: String| CaseError {
+            file: file.to_path_buf(),
+            line: 0,
+            column: 0,
+            message,
+        };
+        let case: Case = serde_json::from_value(value).map_err(|e| err(e.to_string()))?;
+        let mut case = case.validated(file)?;
+        let folder = std::path::absolute(file)
+            .map_err(|e| err(format!("cannot resolve its folder: {e}")))?
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        case.resolve_paths(&folder);
+        case.source = Some(file.to_path_buf());
+        Ok(case)
+    }
+
     /// Parses and validates JSON text; paths stay as written.
     fn parse(text: &str, file: &Path) -> Result<Self, CaseError> {
         let case: Case = serde_json::from_str(text).map_err(|e| CaseError {

@@ -8,6 +8,7 @@
 //! * [`outputs`] — the output folder: the names a run writes, clearing an earlier run's.
 //! * [`server_client`] — the same calls through AQWA's socket protocol to `fuzzymoor serve`.
 //! * [`moorings`] — conventional mooring lines (HMPE), SUC2500H fenders, the free-mode restraint.
+//! * [`study`] — grids of sea states × seeds, one process per job, `study.json` and `report.md`.
 
 pub mod case;
 pub mod host;
@@ -20,4 +21,5 @@ pub mod report;
 pub mod run;
 pub mod server_client;
 pub mod solver;
+pub mod study;
 pub mod waves;

@@ -1,5 +1,7 @@
 //! `aqwa-harness` command line: `aqwa-harness run [CASE.json] [--out DIR] [--duration SECONDS]
-//! [--transient SECONDS] [--modes LIST] [--sea-state INDEX] [--plugin PATH | --via-server]`.
+//! [--transient SECONDS] [--modes LIST] [--sea-state INDEX] [--plugin PATH | --via-server]`;
+//! `aqwa-harness study STUDY.json [--out DIR] [--jobs N] [--shard I/N]`,
+//! `aqwa-harness study-merge DIR... --out DIR`, `aqwa-harness study-report STUDY_JSON [--check]`.
 //!
 //! Exit status: 0 success, 2 usage error (bad option value, bad case file, an option that does not
 //! fit the case), 1 any other error. A closed stdout (`aqwa-harness run | head`) ends the printing
@@ -53,8 +55,19 @@ enum Command {
         /// loopback.
         #[arg(long, conflicts_with = "plugin")]
         via_server: bool,
+        /// Write summary.json and the plugin logs only, no time series (a study's jobs).
+        #[arg(long, hide = true)]
+        no_series: bool,
     },
+    /// Run a study: every (condition, seed) of the grid, each job in its own process.
+    Study(study_cli::StudyArgs),
+    /// Merge the folders of `study --shard` runs into one study.json and report.md.
+    StudyMerge(study_cli::MergeArgs),
+    /// Render report.md and its plots from a study.json (or check they are up to date).
+    StudyReport(study_cli::ReportArgs),
 }
+
+mod study_cli;
 
 /// The value of `--modes`.
 #[derive(Debug, Clone)]
@@ -120,7 +133,11 @@ fn main() -> ExitCode {
         sea_state,
         plugin,
         via_server,
-    } = cli.command;
+        no_series,
+    } = cli.command
+    else {
+        return study_cli::main(cli.command);
+    };
     let plugin = match (via_server, plugin) {
         (true, _) => match aqwa_harness::server_client::default_server() {
             Ok(p) => Some(p),
@@ -150,6 +167,7 @@ fn main() -> ExitCode {
         plugin,
         progress: true,
         no_files: false,
+        no_series,
         command_line: Some(std::env::args().collect()),
     };
     if let Err(e) = opts.apply(&case) {

@@ -43,6 +43,9 @@ pub struct RunOptions {
     pub progress: bool,
     /// Write no files (tests that only need the records).
     pub no_files: bool,
+    /// Write no time series (per-mode CSV, motion SVG): `summary.json` and the plugin logs only
+    /// (the study's per-job runs).
+    pub no_series: bool,
     /// The command line, recorded in summary.json's `run_info` (`None` for library callers).
     pub command_line: Option<Vec<String>>,
 }
@@ -523,13 +526,13 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> anyhow::Result<CaseResult> {
                 out,
                 &mut tick,
             )?;
-            if let Some(o) = out {
+            if let Some(o) = out.filter(|_| !opts.no_series) {
                 report::write_csv(&o.join(format!("{}_{mode}.csv", sea.file_stem())), &r)?;
             }
             recs.push(r);
         }
         let s = report::summarise(sea, &recs, case.transient, case.dt, &case.limits);
-        if let Some(o) = out {
+        if let Some(o) = out.filter(|_| !opts.no_series) {
             report::plot::motions_svg(
                 &o.join(format!("{}_motions.svg", sea.file_stem())),
                 &format!("{} — {} (x axes: time, s)", case.name, sea.name),

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 /// The git commit the harness was built from (`git rev-parse HEAD` in the build script, or the
@@ -16,7 +16,7 @@ pub fn git_commit() -> Option<&'static str> {
 }
 
 /// A file and the SHA-256 of its bytes.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HashedFile {
     /// The path as the run used it.
     pub path: String,

@@ -1,0 +1,688 @@
+//! Studies: a grid of sea states (H4%, Tp, heading) × seeds, every mode of a case run in each, and
+//! the statistics over seeds (`study.json`, `report.md`).
+//!
+//! * **The study file** is a case file without `sea_states`, plus
+//!   `"grid": {"h4": [m], "tp": [s], "heading": [deg], "seeds": [..], "gamma": 3.3}` (`gamma`
+//!   optional, the JONSWAP peak enhancement of every condition).
+//! * **A condition** is one (H4%, Tp, heading), in grid order (H4% outermost, heading innermost).
+//!   **A job** is one (condition, seed): one `aqwa-harness run` of a one-sea-state case with every
+//!   mode of the study. The wave seed of a job is the grid's seed itself, so every mode of a job
+//!   sees the same waves (common random numbers) and a job's result depends on its condition and
+//!   seed only, never on the order, the worker or the shard it ran in.
+//! * **One process per job.** The plugin library holds one global run per process, and two
+//!   `dlopen`s of one file share it, so jobs never share a process: each job is a child process of
+//!   this program (`std::env::current_exe`) running `run JOB/case.json --out JOB --no-series`,
+//!   `--jobs N` of them at a time; the study reads each job's `summary.json`.
+//! * **Shards.** `--shard I/N` runs jobs `I − 1, I − 1 + N, …` of the job list (round robin, so
+//!   every shard gets a mix of conditions) and writes only `jobs.json`; [`merge`] joins the shards'
+//!   `jobs.json` into the same `study.json` an unsharded run writes.
+
+pub mod aggregate;
+pub mod render;
+pub mod stats;
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use serde::{Deserialize, Serialize};
+
+use crate::case::{Case, CaseError, SeaState};
+use crate::report::run_info::HashedFile;
+use aggregate::JobStats;
+
+/// The file every study folder (sharded or not) holds: the study definition and the per-job
+/// statistics read from the jobs' `summary.json`.
+pub const JOBS_FILE: &str = "jobs.json";
+/// The study result.
+pub const STUDY_FILE: &str = "study.json";
+/// The rendered report.
+pub const REPORT_FILE: &str = "report.md";
+/// The folder of the per-job runs.
+pub const RUNS_DIR: &str = "runs";
+
+/// The sea states and seeds of a study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Grid {
+    /// H4% values (m), each ≥ 0.
+    pub h4: Vec<f64>,
+    /// Peak periods Tp (s), each > 0.
+    pub tp: Vec<f64>,
+    /// Wave headings (deg, AQWA convention; 90 = beam seas toward the quay).
+    pub heading: Vec<f64>,
+    /// Wave seeds; each is the seed of its jobs' component phases.
+    pub seeds: Vec<u64>,
+    /// JONSWAP peak enhancement γ of every condition (≥ 1).
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+}
+
+fn default_gamma() -> f64 {
+    3.3
+}
+
+impl Grid {
+    /// Checks the lists: non-empty, no repeats, values in range.
+    pub fn validate(&self) -> Result<(), String> {
+        let lists: [(&str, &[f64], fn(f64) -> bool, &str); 3] = [
+            ("h4", &self.h4, |v| v >= 0.0, "≥ 0 m"),
+            ("tp", &self.tp, |v| v > 0.0, "> 0 s"),
+            ("heading", &self.heading, |_| true, "finite"),
+        ];
+        for (name, values, ok, need) in lists {
+            if values.is_empty() {
+                return Err(format!("grid.{name} is empty"));
+            }
+            if let Some(v) = values.iter().find(|v| !v.is_finite() || !ok(**v)) {
+                return Err(format!("grid.{name}: {v} is out of range (need {need})"));
+            }
+            for (i, v) in values.iter().enumerate() {
+                if values[..i].contains(v) {
+                    return Err(format!("grid.{name}: {v} is given twice"));
+                }
+            }
+        }
+        if self.seeds.is_empty() {
+            return Err("grid.seeds is empty".into());
+        }
+        for (i, s) in self.seeds.iter().enumerate() {
+            if self.seeds[..i].contains(s) {
+                return Err(format!("grid.seeds: {s} is given twice"));
+            }
+        }
+        if !(self.gamma.is_finite() && self.gamma >= 1.0) {
+            return Err(format!("grid.gamma = {}: must be ≥ 1", self.gamma));
+        }
+        Ok(())
+    }
+}
+
+/// One sea state of the grid.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Condition {
+    /// H4% (m).
+    pub h4: f64,
+    /// Tp (s).
+    pub tp: f64,
+    /// Heading (deg).
+    pub heading: f64,
+}
+
+impl Condition {
+    /// The condition's folder name under `runs/`: `h4-0.8m_tp-9s_heading-90deg`.
+    pub fn label(&self) -> String {
+        format!(
+            "h4-{}m_tp-{}s_heading-{}deg",
+            self.h4, self.tp, self.heading
+        )
+    }
+}
+
+/// One (condition, seed) job.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Job {
+    /// Index into [`Study::conditions`].
+    pub condition: usize,
+    /// The wave seed.
+    pub seed: u64,
+}
+
+/// The definition of a study: the case every job runs (its `sea_states` replaced by the job's
+/// one) and the grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Study {
+    /// The case fields of the study file (relative paths resolved from its folder).
+    pub case: Case,
+    /// The grid.
+    pub grid: Grid,
+}
+
+/// `--shard I/N`: the I-th (1-based) of N slices of the job list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// 1-based slice number, 1 ≤ index ≤ count.
+    pub index: usize,
+    /// Number of slices, ≥ 1.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("--shard {s:?}: expected I/N with 1 ≤ I ≤ N (e.g. 2/8)");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let index: usize = i.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl Shard {
+    /// True when job number `j` (0-based, in [`Study::jobs`] order) belongs to this shard.
+    pub fn holds(&self, j: usize) -> bool {
+        j % self.count == self.index - 1
+    }
+}
+
+impl Study {
+    /// Reads a study file; errors name the file (and the line for JSON syntax errors).
+    pub fn from_file(path: &Path) -> Result<Self, CaseError> {
+        let err = |line: usize, column: usize, message: String| CaseError {
+            file: path.to_path_buf(),
+            line,
+            column,
+            message,
+        };
+        let text =
+            std::fs::read_to_string(path).map_err(|e| err(0, 0, format!("cannot read: {e}")))?;
+        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+            let m = e.to_string();
+            let m = m.split(" at line ").next().unwrap_or_default().to_string();
+            err(e.line(), e.column(), m)
+        })?;
+        let serde_json::Value::Object(mut fields) = value else {
+            return Err(err(0, 0, "a study file is a JSON object".into()));
+        };
+        if fields.contains_key("sea_states") {
+            return Err(err(
+                0,
+                0,
+                "sea_states: a study takes its sea states from \"grid\" (h4, tp, heading, seeds); \
+remove sea_states"
+                    .into(),
+            ));
+        }
+        let grid = fields.remove("grid").ok_or_else(|| {
+            err(
+                0,
+                0,
+                "missing \"grid\": {\"h4\", \"tp\", \"heading\", \"seeds\"}".into(),
+            )
+        })?;
+        let grid: Grid =
+            serde_json::from_value(grid).map_err(|e| err(0, 0, format!("grid: {e}")))?;
+        grid.validate().map_err(|m| err(0, 0, m))?;
+        let case = Case::from_value_at(serde_json::Value::Object(fields), path)?;
+        Ok(Self { case, grid })
+    }
+
+    /// The conditions, H4% outermost, then Tp, then heading, each in grid order.
+    pub fn conditions(&self) -> Vec<Condition> {
+        let g = &self.grid;
+        let mut v = Vec::new();
+        for &h4 in &g.h4 {
+            for &tp in &g.tp {
+                for &heading in &g.heading {
+                    v.push(Condition { h4, tp, heading });
+                }
+            }
+        }
+        v
+    }
+
+    /// Every job, condition-major, seeds in grid order.
+    pub fn jobs(&self) -> Vec<Job> {
+        let n = self.conditions().len();
+        (0..n)
+            .flat_map(|condition| {
+                self.grid
+                    .seeds
+                    .iter()
+                    .map(move |&seed| Job { condition, seed })
+            })
+            .collect()
+    }
+
+    /// The case one job runs: the study's case with the job's one sea state.
+    pub fn job_case(&self, job: &Job) -> Case {
+        let c = self.conditions()[job.condition];
+        let mut case = self.case.clone();
+        case.sea_states = vec![SeaState {
+            name: format!("{}_seed-{}", c.label(), job.seed),
+            h4: c.h4,
+            tp: c.tp,
+            gamma: self.grid.gamma,
+            heading: c.heading,
+            seed: job.seed,
+        }];
+        case.source = None;
+        case
+    }
+
+    /// The job's folder under `out`: `runs/<condition>/seed-<seed>`.
+    pub fn job_dir(&self, out: &Path, job: &Job) -> PathBuf {
+        out.join(RUNS_DIR)
+            .join(self.conditions()[job.condition].label())
+            .join(format!("seed-{}", job.seed))
+    }
+}
+
+/// How to run a study.
+#[derive(Debug, Clone)]
+pub struct StudyOptions {
+    /// Output folder (created).
+    pub out: PathBuf,
+    /// Child processes at once (≥ 1).
+    pub jobs: usize,
+    /// Only this slice of the jobs.
+    pub shard: Option<Shard>,
+    /// The `aqwa-harness` executable each job runs (normally `std::env::current_exe()`).
+    pub program: PathBuf,
+    /// Show progress (only when stderr is a terminal).
+    pub progress: bool,
+    /// The command line, recorded in `run_info`.
+    pub command_line: Option<Vec<String>>,
+    /// The study file, recorded with its SHA-256 in `run_info`.
+    pub source: Option<PathBuf>,
+}
+
+/// The content of `jobs.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct JobsFile {
+    /// The study definition.
+    pub study: Study,
+    /// The slice this folder ran (`null` = every job).
+    pub shard: Option<Shard>,
+    /// The jobs' statistics, in job order.
+    pub jobs: Vec<JobStats>,
+}
+
+/// Runs the study's jobs (or one shard of them) and writes `jobs.json`; without a shard also
+/// `study.json` and `report.md`. Returns the study result for an unsharded run.
+pub fn run(study: &Study, opts: &StudyOptions) -> anyhow::Result<Option<aggregate::StudyResult>> {
+    let started = Instant::now();
+    if opts.jobs == 0 {
+        bail!("--jobs must be ≥ 1");
+    }
+    let out = &opts.out;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    for f in [JOBS_FILE, STUDY_FILE] {
+        let p = out.join(f);
+        if p.is_file() {
+            std::fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;
+        }
+    }
+    let conditions = study.conditions();
+    let jobs: Vec<Job> = study
+        .jobs()
+        .into_iter()
+        .enumerate()
+        .filter(|(j, _)| opts.shard.is_none_or(|s| s.holds(*j)))
+        .map(|(_, job)| job)
+        .collect();
+    for job in &jobs {
+        let dir = study.job_dir(out, job);
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
+        let text = serde_json::to_string_pretty(&study.job_case(job))?;
+        let p = dir.join("case.json");
+        std::fs::write(&p, text + "\n").with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    let progress = Progress::new(opts.progress, &jobs, conditions.len());
+    let results: Vec<Mutex<Option<anyhow::Result<JobStats>>>> =
+        jobs.iter().map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    let failed = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        for _ in 0..opts.jobs.min(jobs.len()) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    if i >= jobs.len() || failed.load(Ordering::SeqCst) {
+                        break;
+                    }
+                    let r = run_job(study, &jobs[i], out, &opts.program);
+                    if r.is_err() {
+                        failed.store(true, Ordering::SeqCst);
+                    }
+                    progress.done(&jobs[i]);
+                    *results[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+                }
+            });
+        }
+    });
+    progress.finish();
+    let mut stats = Vec::new();
+    for (job, r) in jobs.iter().zip(results) {
+        match r.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            Some(Ok(s)) => stats.push(s),
+            Some(Err(e)) => {
+                let c = conditions[job.condition];
+                return Err(e.context(format!(
+                    "job H4% {} m, Tp {} s, heading {} deg, seed {} failed",
+                    c.h4, c.tp, c.heading, job.seed
+                )));
+            }
+            // Not started after another job failed: that failure is reported above.
+            None => {}
+        }
+    }
+    let file = JobsFile {
+        study: study.clone(),
+        shard: opts.shard,
+        jobs: stats,
+    };
+    write_json(&out.join(JOBS_FILE), &file)?;
+    if opts.shard.is_some() {
+        return Ok(None);
+    }
+    let info = aggregate::StudyRunInfo {
+        harness_version: env!("CARGO_PKG_VERSION").to_string(),
+        git_commit: crate::report::run_info::git_commit().map(str::to_string),
+        command_line: opts.command_line.clone(),
+        study_file: opts.source.as_deref().map(HashedFile::of).transpose()?,
+        jobs: Some(opts.jobs),
+        merged_from: Vec::new(),
+        wall_seconds: started.elapsed().as_secs_f64(),
+    };
+    let result = aggregate::study_result(study, &file.jobs, info)?;
+    write_outputs(out, &result)?;
+    Ok(Some(result))
+}
+
+/// Merges the `jobs.json` of shard folders `dirs` (any order) into `out`'s `study.json` and
+/// `report.md`: the same `study.json` as an unsharded run, apart from `run_info`. The shards must
+/// come from one study definition and together hold every job exactly once.
+pub fn merge(
+    dirs: &[PathBuf],
+    out: &Path,
+    command_line: Option<Vec<String>>,
+) -> anyhow::Result<aggregate::StudyResult> {
+    let started = Instant::now();
+    if dirs.is_empty() {
+        bail!("study-merge needs at least one folder");
+    }
+    let mut study: Option<Study> = None;
+    let mut all: Vec<JobStats> = Vec::new();
+    for d in dirs {
+        let p = d.join(JOBS_FILE);
+        let text = std::fs::read_to_string(&p)
+            .with_context(|| format!("cannot read {} (run the study there first)", p.display()))?;
+        let f: JobsFile = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a jobs file", p.display()))?;
+        match &study {
+            None => study = Some(f.study.clone()),
+            Some(s) if *s != f.study => bail!(
+                "{}: a different study definition from {} (every shard must run the same study file)",
+                p.display(),
+                dirs[0].join(JOBS_FILE).display()
+            ),
+            Some(_) => {}
+        }
+        all.extend(f.jobs);
+    }
+    let study = study.context("no study")?;
+    let jobs = study.jobs();
+    let conditions = study.conditions();
+    let mut ordered = Vec::with_capacity(jobs.len());
+    for job in &jobs {
+        let found: Vec<&JobStats> = all
+            .iter()
+            .filter(|s| s.condition == job.condition && s.seed == job.seed)
+            .collect();
+        let c = conditions[job.condition];
+        match found.as_slice() {
+            [one] => ordered.push((*one).clone()),
+            [] => bail!(
+                "job H4% {} m, Tp {} s, heading {} deg, seed {} is in none of the folders (a shard \
+is missing or failed)",
+                c.h4,
+                c.tp,
+                c.heading,
+                job.seed
+            ),
+            _ => bail!(
+                "job H4% {} m, Tp {} s, heading {} deg, seed {} is in more than one folder",
+                c.h4,
+                c.tp,
+                c.heading,
+                job.seed
+            ),
+        }
+    }
+    if all.len() != jobs.len() {
+        bail!("the folders hold jobs that are not in the study's grid");
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let info = aggregate::StudyRunInfo {
+        harness_version: env!("CARGO_PKG_VERSION").to_string(),
+        git_commit: crate::report::run_info::git_commit().map(str::to_string),
+        command_line,
+        study_file: None,
+        jobs: None,
+        merged_from: dirs.iter().map(|d| d.display().to_string()).collect(),
+        wall_seconds: started.elapsed().as_secs_f64(),
+    };
+    let result = aggregate::study_result(&study, &ordered, info)?;
+    write_json(
+        &out.join(JOBS_FILE),
+        &JobsFile {
+            study: study.clone(),
+            shard: None,
+            jobs: ordered,
+        },
+    )?;
+    write_outputs(out, &result)?;
+    Ok(result)
+}
+
+/// Writes `study.json`, `report.md` and the report's plots into `out`.
+pub fn write_outputs(out: &Path, result: &aggregate::StudyResult) -> anyhow::Result<()> {
+    write_json(&out.join(STUDY_FILE), result)?;
+    render::write(out, result)
+}
+
+/// Writes `value` as pretty JSON with a final newline.
+fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(value)?;
+    std::fs::write(path, text + "\n").with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Runs one job in its own process and reads its statistics.
+fn run_job(study: &Study, job: &Job, out: &Path, program: &Path) -> anyhow::Result<JobStats> {
+    let dir = study.job_dir(out, job);
+    let log = dir.join("stderr.log");
+    let stderr =
+        std::fs::File::create(&log).with_context(|| format!("cannot write {}", log.display()))?;
+    let status = Command::new(program)
+        .arg("run")
+        .arg(dir.join("case.json"))
+        .arg("--out")
+        .arg(&dir)
+        .arg("--no-series")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(stderr)
+        .status()
+        .with_context(|| format!("cannot start {}", program.display()))?;
+    if !status.success() {
+        let text = std::fs::read_to_string(&log).unwrap_or_default();
+        let tail: Vec<&str> = text.lines().rev().take(5).collect();
+        let tail: Vec<&str> = tail.into_iter().rev().collect();
+        bail!(
+            "{} run {} exited with {status}: {}",
+            program.display(),
+            dir.join("case.json").display(),
+            tail.join(" | ")
+        );
+    }
+    aggregate::read_job(&dir.join(crate::outputs::SUMMARY), job)
+}
+
+/// The study's progress line on a terminal: jobs and conditions done, estimated time left.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    /// Jobs left per condition (of this run's jobs), and conditions done.
+    left: Mutex<(Vec<usize>, usize)>,
+    conditions: usize,
+}
+
+impl Progress {
+    fn new(enabled: bool, jobs: &[Job], n_conditions: usize) -> Self {
+        let mut left = vec![0; n_conditions];
+        for j in jobs {
+            left[j.condition] += 1;
+        }
+        let conditions = left.iter().filter(|n| **n > 0).count();
+        let bar = (enabled && std::io::stderr().is_terminal()).then(|| {
+            let b = indicatif::ProgressBar::new(jobs.len() as u64);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:40} {pos}/{len} jobs, {msg}, {elapsed} elapsed, about {eta} left",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            b.set_message(format!("0/{conditions} conditions done"));
+            b
+        });
+        Self {
+            bar,
+            left: Mutex::new((left, 0)),
+            conditions,
+        }
+    }
+
+    fn done(&self, job: &Job) {
+        let mut g = self.left.lock().unwrap_or_else(|e| e.into_inner());
+        g.0[job.condition] -= 1;
+        if g.0[job.condition] == 0 {
+            g.1 += 1;
+        }
+        if let Some(b) = &self.bar {
+            b.set_message(format!("{}/{} conditions done", g.1, self.conditions));
+            b.inc(1);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn study_text(extra: &str) -> String {
+        format!(
+            r#"{{"duration": 60, "transient": 10, "modes": ["conventional", "active"], {extra}
+"grid": {{"h4": [0.8, 1.8], "tp": [9, 11], "heading": [90], "seeds": [1, 2, 3]}}}}"#
+        )
+    }
+
+    fn write_study(tag: &str, text: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("aqwa-study-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        let p = d.join("study.json");
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    #[test]
+    fn grid_gives_conditions_and_jobs_in_order() {
+        let p = write_study("order", &study_text(""));
+        let s = Study::from_file(&p).unwrap();
+        let c = s.conditions();
+        assert_eq!(c.len(), 4);
+        assert_eq!((c[1].h4, c[1].tp, c[2].h4), (0.8, 11.0, 1.8));
+        let jobs = s.jobs();
+        assert_eq!(jobs.len(), 12);
+        assert_eq!((jobs[4].condition, jobs[4].seed), (1, 2));
+        let case = s.job_case(&jobs[4]);
+        assert_eq!(case.sea_states.len(), 1);
+        let sea = &case.sea_states[0];
+        assert_eq!(
+            (sea.h4, sea.tp, sea.heading, sea.seed, sea.gamma),
+            (0.8, 11.0, 90.0, 2, 3.3)
+        );
+        assert_eq!(sea.name, "h4-0.8m_tp-11s_heading-90deg_seed-2");
+        assert_eq!(case.duration, 60.0);
+        // The job case round-trips through the child's case file.
+        let text = serde_json::to_string(&case).unwrap();
+        assert_eq!(Case::from_json(&text, Path::new("j")).unwrap(), case);
+        let _ = std::fs::remove_dir_all(p.parent().unwrap());
+    }
+
+    #[test]
+    fn shards_cover_every_job_once() {
+        for n in 1..5 {
+            for j in 0..13 {
+                let holders = (1..=n)
+                    .filter(|&i| Shard { index: i, count: n }.holds(j))
+                    .count();
+                assert_eq!(holders, 1, "job {j} of {n} shards");
+            }
+        }
+        assert_eq!("2/3".parse::<Shard>(), Ok(Shard { index: 2, count: 3 }));
+        for bad in ["0/3", "4/3", "3", "a/b", "1/0"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn bad_study_files_name_the_file_and_cause() {
+        let p = write_study("bad", &study_text("\"sea_states\": [],"));
+        let e = Study::from_file(&p).unwrap_err().to_string();
+        assert!(e.contains("study.json") && e.contains("sea_states"), "{e}");
+        std::fs::write(
+            &p,
+            r#"{"grid": {"h4": [0.8], "tp": [9], "heading": [90], "seeds": []}}"#,
+        )
+        .unwrap();
+        let e = Study::from_file(&p).unwrap_err().to_string();
+        assert!(e.contains("grid.seeds is empty"), "{e}");
+        std::fs::write(
+            &p,
+            r#"{"grid": {"h4": [0.8, 0.8], "tp": [9], "heading": [90], "seeds": [1]}}"#,
+        )
+        .unwrap();
+        let e = Study::from_file(&p).unwrap_err().to_string();
+        assert!(e.contains("grid.h4: 0.8 is given twice"), "{e}");
+        std::fs::write(
+            &p,
+            r#"{"duraton": 5, "grid": {"h4": [0.8], "tp": [9], "heading": [90], "seeds": [1]}}"#,
+        )
+        .unwrap();
+        let e = Study::from_file(&p).unwrap_err().to_string();
+        assert!(e.contains("duraton"), "{e}");
+        std::fs::write(&p, "{\n  \"grid\": \n}").unwrap();
+        let e = Study::from_file(&p).unwrap_err();
+        assert_eq!(e.line, 3, "{e}");
+        std::fs::write(&p, r#"{"duration": 5}"#).unwrap();
+        let e = Study::from_file(&p).unwrap_err().to_string();
+        assert!(e.contains("missing \"grid\""), "{e}");
+        let _ = std::fs::remove_dir_all(p.parent().unwrap());
+    }
+
+    #[test]
+    fn the_shipped_paper_study_is_the_issue_grid() {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/paper_study.json");
+        let s = Study::from_file(&p).unwrap();
+        assert_eq!(s.grid.h4, [0.8, 1.8]);
+        assert_eq!(s.grid.tp, [6.2, 7.0, 9.0, 11.0]);
+        assert_eq!(s.grid.heading, [90.0, 45.0, 135.0]);
+        assert!(s.grid.seeds.len() >= 5);
+        assert_eq!(s.case.duration, 10800.0);
+        use crate::case::Mode;
+        assert_eq!(
+            s.case.modes,
+            [Mode::Conventional, Mode::Passive, Mode::Active]
+        );
+        // The paper's two-unit berth, as the default case.
+        let d = Case::default_case();
+        assert_eq!(
+            (&s.case.plugin.active_config, &s.case.plugin.passive_config),
+            (&d.plugin.active_config, &d.plugin.passive_config)
+        );
+    }
+}

@@ -465,6 +465,8 @@ fn summary_records_what_produced_the_run() {
     let commit = info["git_commit"]
         .as_str()
         .expect("built in a git checkout");
+    // `<sha>-dirty` when tracked files differed from the commit at build time.
+    let commit = commit.strip_suffix("-dirty").unwrap_or(commit);
     assert!(
         commit.len() == 40 && commit.chars().all(|c| c.is_ascii_hexdigit()),
         "{commit}"

@@ -9,8 +9,10 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-/// The git commit the harness was built from (`git rev-parse HEAD` in the build script, or the
-/// `AQWA_HARNESS_GIT_COMMIT` variable at build time); `None` when neither was available.
+/// The git commit the harness was built from (`git rev-parse HEAD` in the build script, with
+/// `-dirty` appended when tracked files of the harness, the library `src/` or the shipped `fis/`
+/// differed from it; or the `AQWA_HARNESS_GIT_COMMIT` variable at build time); `None` when neither
+/// was available.
 pub fn git_commit() -> Option<&'static str> {
     option_env!("AQWA_HARNESS_GIT_COMMIT").filter(|c| !c.is_empty())
 }
@@ -75,6 +77,41 @@ pub struct RunInfo {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `git <args>` in this package's folder: stdout, or `None` when git or a repository is not
+    /// there.
+    fn git(args: &[&str]) -> Option<String> {
+        let o = std::process::Command::new("git")
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .ok()?;
+        o.status
+            .success()
+            .then(|| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    }
+
+    #[test]
+    fn the_commit_is_marked_dirty_when_tracked_files_differ() {
+        let (Some(commit), Some(head)) = (git_commit(), git(&["rev-parse", "HEAD"])) else {
+            return; // not built in a git checkout
+        };
+        let Some(sha) = commit.strip_prefix(head.as_str()) else {
+            return; // given by AQWA_HARNESS_GIT_COMMIT at build time
+        };
+        let status = git(&[
+            "status",
+            "--porcelain",
+            "--untracked-files=no",
+            "--",
+            ".",
+            "../../src",
+            "../../fis",
+        ])
+        .unwrap();
+        let want = if status.is_empty() { "" } else { "-dirty" };
+        assert_eq!(sha, want, "git status:\n{status}");
+    }
 
     #[test]
     fn sha256_of_known_inputs() {

@@ -8,6 +8,7 @@
 //!   samples on the output grid, and evaluates without heap allocation (`eval.rs`).
 //! * [`MfKind`] — the closed set of membership functions (`mf.rs`).
 //! * [`CustomFunctions`] — Rust stand-ins for custom MATLAB functions (`custom.rs`).
+//! * [`plot`] — SVG pictures of the membership functions and control surfaces (`fis plot`).
 //! * [`expr`] — the numeric-expression grammar accepted in numeric fields.
 //! * [`FisError`] / [`EvalError`] — typed errors with file, line and cause (`error.rs`).
 //!
@@ -35,7 +36,9 @@ mod eval;
 pub mod expr;
 mod file;
 pub mod mf;
+pub mod plot;
 mod reader;
+mod svg;
 mod writer;
 
 pub use custom::{CustomFn, CustomFunctions, DefuzzFn, ImpFn, MfFn, ReduceFn};

@@ -19,7 +19,6 @@ mod eval;
 mod model;
 mod num;
 mod plot;
-mod svg;
 
 use std::process::ExitCode;
 

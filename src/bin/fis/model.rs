@@ -87,10 +87,8 @@ pub fn mf_infos(fis: &Fis) -> Vec<Vec<MfInfo>> {
         .collect()
 }
 
-/// `[lo hi]` as MATLAB's `mat2str` writes a range.
-pub fn range_str(r: [f64; 2]) -> String {
-    format!("[{} {}]", fmt_short(r[0]), fmt_short(r[1]))
-}
+/// `[lo hi]` as MATLAB's `mat2str` writes a range (the library's, shared with `fis plot`).
+pub use user_force64::fis::plot::range_str;
 
 /// `[p1 p2 ...]`.
 pub fn params_str(p: &[f64]) -> String {

@@ -1,9 +1,9 @@
-//! A tiny hand-written SVG writer for `fis plot`: shapes, text (generic `sans-serif`, so no font
+//! A tiny hand-written SVG writer for [`super::plot`]: shapes, text (generic `sans-serif`, so no font
 //! files are needed), axis ticks and a perceptually uniform colour map.
 
 use std::fmt::Write as _;
 
-use crate::num::fmt_short;
+use super::plot::fmt_short;
 
 /// An SVG document being built, in pixel units with y pointing down.
 pub struct Svg {

@@ -10,12 +10,12 @@ use std::path::PathBuf;
 
 use numpy::ndarray::{Array1, Array2, ArrayViewD, Axis};
 use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyUserWarning, PyValueError};
+use pyo3::exceptions::{PyOSError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use pyo3::{create_exception, intern};
 use user_force64::fis::{
-    self, DEFAULT_POINTS, Diagnostics, EvalError, EvalOptions, Evaluator, Fis, FisType,
+    self, DEFAULT_POINTS, Diagnostics, EvalError, EvalOptions, Evaluator, Fis, FisType, plot,
 };
 
 create_exception!(
@@ -59,6 +59,8 @@ pub struct PyFis {
     origin: String,
     /// An evaluator with MATLAB's defaults, cloned per call (built once).
     default_ev: Evaluator,
+    /// Read from a file (`origin` is its path), not from a string.
+    from_file: bool,
 }
 
 /// What one `eval` call over many rows found, summed over the rows.
@@ -165,12 +167,25 @@ fn eval_rows(
 }
 
 impl PyFis {
-    fn new(fis: Fis, origin: String) -> PyFis {
+    fn new(fis: Fis, origin: String, from_file: bool) -> PyFis {
         let default_ev = Evaluator::new(&fis);
         PyFis {
             fis,
             origin,
             default_ev,
+            from_file,
+        }
+    }
+
+    /// The file stem `fis plot` would use: the model file's name, else the model's name.
+    fn default_stem(&self) -> &str {
+        if self.from_file {
+            std::path::Path::new(&self.origin)
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("model")
+        } else {
+            self.fis.name()
         }
     }
 
@@ -190,14 +205,12 @@ impl PyFis {
         let py = x.py();
         let np = py.import(intern!(py, "numpy"))?;
         let expected = self.expected_shape();
-        let arr = np
-            .call_method1(intern!(py, "asarray"), (x,))
-            .map_err(|e| {
-                PyValueError::new_err(format!(
-                    "expected a numeric array of shape {expected}, got an object NumPy cannot \
+        let arr = np.call_method1(intern!(py, "asarray"), (x,)).map_err(|e| {
+            PyValueError::new_err(format!(
+                "expected a numeric array of shape {expected}, got an object NumPy cannot \
                      read as an array: {e}"
-                ))
-            })?;
+            ))
+        })?;
         let dtype = arr.getattr(intern!(py, "dtype"))?;
         let kind: String = dtype.getattr(intern!(py, "kind"))?.extract()?;
         if !matches!(kind.as_str(), "b" | "i" | "u" | "f") {
@@ -233,7 +246,14 @@ impl PyFis {
     }
 
     /// An evaluator with `points` output sample points (a clone of the default one for 101).
-    fn evaluator(&self, points: usize) -> PyResult<Evaluator> {
+    fn evaluator(&self, points: i64) -> PyResult<Evaluator> {
+        let Ok(points) = usize::try_from(points) else {
+            return Err(PyValueError::new_err(format!(
+                "{}: points must be an integer in 2..={} (MATLAB NumSamplePoints > 1), got {points}",
+                self.origin,
+                fis::MAX_POINTS
+            )));
+        };
         if points == DEFAULT_POINTS {
             return Ok(self.default_ev.clone());
         }
@@ -249,7 +269,7 @@ impl PyFis {
     fn run<'py>(
         &self,
         x: &Bound<'py, PyAny>,
-        points: usize,
+        points: i64,
         trace: bool,
     ) -> PyResult<(Evaluated, usize, bool)> {
         let py = x.py();
@@ -279,7 +299,10 @@ fn to_numpy<'py>(py: Python<'py>, data: Vec<f64>, n: usize, k: usize, single: bo
         // `data` has exactly n * k elements by construction.
         match Array2::from_shape_vec((n, k), data) {
             Ok(a) => a.into_pyarray(py).into_any().unbind(),
-            Err(_) => Array2::<f64>::zeros((n, k)).into_pyarray(py).into_any().unbind(),
+            Err(_) => Array2::<f64>::zeros((n, k))
+                .into_pyarray(py)
+                .into_any()
+                .unbind(),
         }
     }
 }
@@ -295,7 +318,7 @@ impl PyFis {
     #[staticmethod]
     fn read(path: PathBuf) -> PyResult<PyFis> {
         let fis = Fis::read(&path).map_err(|e| fis_error(&e))?;
-        Ok(PyFis::new(fis, path.display().to_string()))
+        Ok(PyFis::new(fis, path.display().to_string(), true))
     }
 
     /// Parses `.fis` text (the content of a `.fis` file).
@@ -306,7 +329,7 @@ impl PyFis {
     #[pyo3(signature = (text, origin = "<string>"))]
     fn from_string(text: &str, origin: &str) -> PyResult<PyFis> {
         let fis = Fis::parse(text, origin).map_err(|e| fis_error(&e))?;
-        Ok(PyFis::new(fis, origin.to_string()))
+        Ok(PyFis::new(fis, origin.to_string(), false))
     }
 
     /// The `Name` of the system, as written in the file.
@@ -391,18 +414,23 @@ impl PyFis {
     /// rule fired or a Mamdani output set was empty, emits one `FisWarning` (see
     /// `diagnostics`). Raises `ValueError` naming the expected shape for a wrong shape or a
     /// non-numeric array. The GIL is released while evaluating.
-    #[pyo3(signature = (x, points = DEFAULT_POINTS, trace = false))]
+    #[pyo3(signature = (x, points = DEFAULT_POINTS as i64, trace = false))]
     fn eval<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
-        points: usize,
+        points: i64,
         trace: bool,
     ) -> PyResult<Py<PyAny>> {
         let (res, n, single) = self.run(x, points, trace)?;
         if !res.totals.is_clean() {
             let msg = res.totals.message(&self.origin);
-            PyErr::warn(py, &py.get_type::<FisWarning>(), &std::ffi::CString::new(msg)?, 1)?;
+            PyErr::warn(
+                py,
+                &py.get_type::<FisWarning>(),
+                &std::ffi::CString::new(msg)?,
+                1,
+            )?;
         }
         let y = to_numpy(py, res.y, n, self.fis.num_outputs(), single);
         if trace {
@@ -419,12 +447,12 @@ impl PyFis {
     /// `inputs_out_of_range` (input values outside their ranges, NaN not counted),
     /// `no_rule_fired` (rows where no rule fired), `empty_outputs` (Mamdani outputs whose
     /// aggregated fuzzy set was empty although some rule fired). Emits no warning.
-    #[pyo3(signature = (x, points = DEFAULT_POINTS))]
+    #[pyo3(signature = (x, points = DEFAULT_POINTS as i64))]
     fn diagnostics<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
-        points: usize,
+        points: i64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let (res, _, _) = self.run(x, points, false)?;
         let t = res.totals;
@@ -441,6 +469,58 @@ impl PyFis {
     /// `fis`, and writing it again gives the same text.
     fn to_fis(&self) -> String {
         self.fis.to_fis_string()
+    }
+
+    /// Writes the SVG pictures `fis plot` writes into `out_dir` (created if missing) and returns
+    /// their paths: `STEM_input<k>_<name>.svg` per input and `STEM_output<k>_<name>.svg` per
+    /// Mamdani output (MATLAB `plotmf`), `STEM_surface<k>_<name>.svg` per output (MATLAB
+    /// `gensurf`). `stem` defaults to the file name of a model read from a file, else its name.
+    /// `inputs`: the two surface axes as 1-based input numbers `(i, j)` (default `(1, 2)`);
+    /// `points`: surface grid points per axis (2..=401; default 31, or 201 for a one-input
+    /// curve). Sugeno outputs have no membership-function picture. Existing files of the same
+    /// names are replaced. Raises `OSError` when a file cannot be written.
+    #[pyo3(signature = (out_dir, inputs = None, points = None, stem = None))]
+    fn plot(
+        &self,
+        py: Python<'_>,
+        out_dir: PathBuf,
+        inputs: Option<(usize, usize)>,
+        points: Option<usize>,
+        stem: Option<&str>,
+    ) -> PyResult<Vec<String>> {
+        let n_in = self.fis.num_inputs();
+        let pair = match inputs {
+            None => (0, 1),
+            Some((a, b)) if a >= 1 && b >= 1 && a <= n_in && b <= n_in && a != b => (a - 1, b - 1),
+            Some((a, b)) => {
+                return Err(PyValueError::new_err(format!(
+                    "inputs expects two different input numbers (i, j) in 1..={n_in}, got ({a}, {b})"
+                )));
+            }
+        };
+        if let Some(g) = points
+            && !(2..=401).contains(&g)
+        {
+            return Err(PyValueError::new_err(format!(
+                "points must be in 2..=401, got {g}"
+            )));
+        }
+        let stem = plot::sanitize(stem.unwrap_or_else(|| self.default_stem()));
+        std::fs::create_dir_all(&out_dir).map_err(|e| {
+            PyOSError::new_err(format!(
+                "cannot create output folder {}: {e}",
+                out_dir.display()
+            ))
+        })?;
+        let fis = &self.fis;
+        let plots = py
+            .detach(|| plot::write_all(fis, &stem, &out_dir, pair, points))
+            .map_err(|e| PyOSError::new_err(e.to_string()))?;
+        Ok(plots
+            .files
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect())
     }
 
     /// A human-readable summary: type, methods, inputs and outputs with ranges and MFs, rules
@@ -466,9 +546,7 @@ impl PyFis {
 
     /// Two systems are equal when they infer the same way (reader notes are ignored).
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyFis>()
-            .is_ok_and(|o| o.get().fis == self.fis)
+        other.cast::<PyFis>().is_ok_and(|o| o.get().fis == self.fis)
     }
 
     /// Pickle support: a `Fis` travels as its `.fis` text (bit-identical round trip).
@@ -477,7 +555,10 @@ impl PyFis {
         let ctor = py.get_type::<PyFis>().getattr(intern!(py, "from_string"))?;
         let me = slf.get();
         let args = (me.fis.to_fis_string(), me.origin.clone());
-        PyTuple::new(py, [ctor.unbind(), args.into_pyobject(py)?.into_any().unbind()])
+        PyTuple::new(
+            py,
+            [ctor.unbind(), args.into_pyobject(py)?.into_any().unbind()],
+        )
     }
 }
 

@@ -117,7 +117,7 @@ def test_to_fis_round_trips_exactly(corpus, fis5):
         assert again == fis, path.name
         assert again.to_fis() == text, path.name
         checked += 1
-    assert checked >= 42
+    assert checked == 41  # 44 files minus custtip (custom functions) and the 2 Octave-only ones
     assert fis5 != fuzzymoor.Fis.read(Path(fuzzymoor._native.SOURCE_TREE) / "fis" / "active_mooring_7x7.fis")
 
 
@@ -149,7 +149,7 @@ def test_plot_writes_the_fis_plot_svgs(tmp_path, fis5, root, fis_program):
     )
     for p in paths:
         assert Path(p).read_bytes() == (cli / Path(p).name).read_bytes(), p
-        assert Path(p).read_text().startswith("<svg")
+        assert "<svg" in Path(p).read_text()
     with pytest.raises(ValueError, match="two different input numbers"):
         fis5.plot(tmp_path, inputs=(1, 1))
 

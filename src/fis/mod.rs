@@ -10,6 +10,7 @@
 //!   evaluates without heap allocation (`eval.rs`).
 //! * [`MfKind`] — the closed set of membership functions (`mf.rs`).
 //! * [`CustomFunctions`] — Rust stand-ins for custom MATLAB functions (`custom.rs`).
+//! * [`plot`] — SVG pictures of the membership functions and control surfaces (`fis plot`).
 //! * [`expr`] — the numeric-expression grammar accepted in numeric fields.
 //! * [`FisError`] / [`EvalError`] — typed errors with file, line and cause (`error.rs`).
 //!
@@ -38,7 +39,9 @@ pub mod expr;
 mod file;
 pub mod mf;
 mod plan;
+pub mod plot;
 mod reader;
+mod svg;
 mod writer;
 
 pub use custom::{CustomFn, CustomFunctions, DefuzzFn, ImpFn, MfFn, ReduceFn};

@@ -278,10 +278,6 @@ pub(super) struct OutputTables {
     /// Per row slot, the index range `a..b` outside which the row is exactly 0 (`a == b`: all
     /// zero).
     pub support: Vec<(usize, usize)>,
-    /// Per row slot, the centroid's running sums when the aggregated set *is* that row:
-    /// `prefix[s * (points + 1) + i]` = (`Σ row[k]`, `Σ row[k]·x_k`) over the support points
-    /// `k < i`, each summed left to right from 0 exactly as the centroid sums.
-    pub prefix: Vec<(f64, f64)>,
     /// Every row value is finite and ≥ 0, and every grid point is finite.
     pub finite: bool,
 }
@@ -294,7 +290,6 @@ impl OutputTables {
             slot_base: Vec::with_capacity(fis.outputs.len() + 1),
             rows: Vec::new(),
             support: Vec::new(),
-            prefix: Vec::new(),
             finite: true,
         };
         for v in &fis.outputs {
@@ -323,7 +318,7 @@ impl OutputTables {
     }
 
     /// Appends one row slot: `mf` (or `1 − mf`) sampled on the grid starting at `grid[g0]`,
-    /// its support and its centroid prefix sums.
+    /// and its support.
     fn push_row(&mut self, mf: &MfKind, not: bool, g0: usize, points: usize) {
         let start = self.rows.len();
         for k in 0..points {
@@ -340,15 +335,6 @@ impl OutputTables {
             None => (0, 0),
         };
         self.support.push((a, b));
-        let (mut total, mut sum) = (0.0, 0.0);
-        self.prefix.push((total, sum));
-        for k in 0..points {
-            if k >= a && k < b {
-                total += row[k];
-                sum += row[k] * self.grid[g0 + k];
-            }
-            self.prefix.push((total, sum));
-        }
     }
 }
 
@@ -547,7 +533,6 @@ impl EvalPlan {
                 slot_base: Vec::new(),
                 rows: Vec::new(),
                 support: Vec::new(),
-                prefix: Vec::new(),
                 finite: false,
             };
             (out, SlotIndex::default(), SugenoTables::build(fis))

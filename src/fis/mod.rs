@@ -11,6 +11,7 @@
 //! * [`MfKind`] — the closed set of membership functions (`mf.rs`).
 //! * [`CustomFunctions`] — Rust stand-ins for custom MATLAB functions (`custom.rs`).
 //! * [`expr`] — the numeric-expression grammar accepted in numeric fields.
+//! * [`summary`] — the model described in words ([`Fis::summary`], what `fis check` prints).
 //! * [`FisError`] / [`EvalError`] — typed errors with file, line and cause (`error.rs`).
 //!
 //! ```
@@ -39,6 +40,7 @@ mod file;
 pub mod mf;
 mod plan;
 mod reader;
+pub mod summary;
 mod writer;
 
 pub use custom::{CustomFn, CustomFunctions, DefuzzFn, ImpFn, MfFn, ReduceFn};
@@ -349,52 +351,6 @@ impl Fis {
     pub fn output_mf_value(&self, output: usize, mf: usize, x: f64) -> Option<f64> {
         Some(self.outputs.get(output)?.mfs.get(mf)?.kind.eval(x))
     }
-    /// A human-readable summary (what `fis check` prints): type, inputs with ranges and MF
-    /// counts, outputs, rule count, methods.
-    pub fn summary(&self) -> String {
-        use std::fmt::Write as _;
-        let mut s = String::new();
-        let _ = writeln!(s, "Name:    {}", self.name);
-        let _ = writeln!(s, "Type:    {}", self.fis_type);
-        let sugeno = self.fis_type == FisType::Sugeno;
-        let _ = writeln!(
-            s,
-            "Methods: and={} or={} imp={}{} agg={}{} defuzz={}",
-            self.and_method,
-            self.or_method,
-            self.imp_method,
-            if sugeno { " (ignored)" } else { "" },
-            self.agg_method,
-            if sugeno { " (ignored)" } else { "" },
-            self.defuzz_method
-        );
-        for (label, vars) in [("Input", &self.inputs), ("Output", &self.outputs)] {
-            for (i, v) in vars.iter().enumerate() {
-                let _ = writeln!(
-                    s,
-                    "{label} {}: '{}' range [{} {}], {} MFs",
-                    i + 1,
-                    v.name,
-                    v.range[0],
-                    v.range[1],
-                    v.mfs.len()
-                );
-                for (k, m) in v.mfs.iter().enumerate() {
-                    let p: Vec<String> = m.kind.params().iter().map(|x| x.to_string()).collect();
-                    let _ = writeln!(
-                        s,
-                        "    MF{} '{}': {} [{}]",
-                        k + 1,
-                        m.name,
-                        m.kind.type_name(),
-                        p.join(" ")
-                    );
-                }
-            }
-        }
-        let _ = writeln!(s, "Rules:   {}", self.rules.len());
-        s
-    }
 }
 
 impl fmt::Display for Fis {
@@ -433,17 +389,17 @@ mod tests {
         );
         let s = fis.summary();
         for want in [
-            "Name:    tip",
-            "Type:    sugeno",
-            "and=prod or=probor imp=max (ignored) agg=max (ignored) defuzz=wtsum",
-            "Input 1: 'service' range [0 10], 1 MFs",
-            "    MF1 'good': gaussmf [1.5 5]",
-            "Output 1: 'tip' range [0 30], 1 MFs",
-            "    MF1 'c': linear [2 1.5]",
-            "Rules:   1",
+            "Name:     tip\n",
+            "Type:     sugeno\n",
+            "Inputs:   1\n  1. service  range [0 10]  1 MF\n       MF1 'good'  gaussmf  [1.5 5]\n",
+            "Outputs:   1\n  1. tip  range [0 30]  1 MF\n       MF1 'c'  linear  [2 1.5]\n",
+            "Rules:    1\n  1. If (service is good) then (tip is c) (1)\n",
+            "Methods:  AndMethod=prod OrMethod=probor ImpMethod=max AggMethod=max \
+             DefuzzMethod=wtsum  (ImpMethod/AggMethod are not used by Sugeno inference)\n",
         ] {
             assert!(s.contains(want), "missing {want:?} in\n{s}");
         }
+        assert!(fis.usage_notes().is_empty());
         assert_eq!(fis.to_string(), s);
     }
 

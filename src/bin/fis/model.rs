@@ -2,8 +2,7 @@
 //! place where the CLI looks inside `user_force64::fis` beyond evaluation.
 
 use crate::CliError;
-use crate::num::fmt_short;
-use user_force64::fis::{Connection, EvalOptions, Evaluator, Fis, FisType};
+use user_force64::fis::{EvalOptions, Evaluator, Fis, FisType};
 
 /// Loads `path` as a `.fis` model; errors read `PATH:LINE: cause`. The reader's notes stay in
 /// the model ([`Fis::load_notes`]); see [`load_and_warn`].
@@ -58,84 +57,7 @@ pub fn type_name(fis: &Fis) -> &'static str {
     }
 }
 
-/// One membership function as text: name, MATLAB type name and parameters.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MfInfo {
-    /// MF name as in the file.
-    pub name: String,
-    /// MATLAB type name (`trimf`, `gaussmf`, `constant`, a custom name, ...).
-    pub kind: String,
-    /// Parameters as MATLAB holds them.
-    pub params: Vec<f64>,
-}
-
-/// The MFs of every input (first) and output (after) in file order.
-pub fn mf_infos(fis: &Fis) -> Vec<Vec<MfInfo>> {
-    fis.inputs()
-        .iter()
-        .chain(fis.outputs())
-        .map(|v| {
-            v.mfs
-                .iter()
-                .map(|m| MfInfo {
-                    name: m.name.clone(),
-                    kind: m.kind.type_name().to_string(),
-                    params: m.kind.params(),
-                })
-                .collect()
-        })
-        .collect()
-}
-
 /// `[lo hi]` as MATLAB's `mat2str` writes a range.
 pub fn range_str(r: [f64; 2]) -> String {
-    format!("[{} {}]", fmt_short(r[0]), fmt_short(r[1]))
-}
-
-/// `[p1 p2 ...]`.
-pub fn params_str(p: &[f64]) -> String {
-    let v: Vec<String> = p.iter().map(|&x| fmt_short(x)).collect();
-    format!("[{}]", v.join(" "))
-}
-
-/// Rule `index` (0-based) in MATLAB's verbose `showrule` form, e.g.
-/// `3. If (SD is small) and (rate is zero) then (Damp is low)(Resilience is low) (1)`.
-pub fn rule_text(fis: &Fis, index: usize) -> String {
-    let rule = &fis.rules()[index];
-    let connective = match rule.connection {
-        Connection::And => " and ",
-        Connection::Or => " or ",
-    };
-    let term = |vars: &[user_force64::fis::Variable], i: usize, k: i32| -> Option<String> {
-        if k == 0 {
-            return None;
-        }
-        let var = vars.get(i)?;
-        let mf = var
-            .mfs
-            .get(k.unsigned_abs() as usize - 1)
-            .map(|m| m.name.as_str())
-            .unwrap_or("?");
-        let not = if k < 0 { "not " } else { "" };
-        Some(format!("({} is {not}{mf})", var.name))
-    };
-    let ante: Vec<String> = rule
-        .antecedent
-        .iter()
-        .enumerate()
-        .filter_map(|(i, &k)| term(fis.inputs(), i, k))
-        .collect();
-    let cons: Vec<String> = rule
-        .consequent
-        .iter()
-        .enumerate()
-        .filter_map(|(i, &k)| term(fis.outputs(), i, k))
-        .collect();
-    format!(
-        "{}. If {} then {} ({})",
-        index + 1,
-        ante.join(connective),
-        cons.join(""),
-        fmt_short(rule.weight)
-    )
+    user_force64::fis::summary::range_text(r)
 }

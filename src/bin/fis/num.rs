@@ -80,23 +80,9 @@ pub fn fmt_fixed(x: f64, decimals: usize) -> String {
     format!("{x:.decimals$}")
 }
 
-/// Formats `x` compactly for human-readable text (axis ticks, summaries, warnings): the shortest
-/// decimal that reads back as `x`, in fixed notation for 1e-5 <= |x| < 1e16 (`10`, `0.25`,
-/// `0.166666666666667`), otherwise in exponent form (`1e-7`, `1.5e300`).
-pub fn fmt_short(x: f64) -> String {
-    if x.is_nan() {
-        return "NaN".to_string();
-    }
-    if x.is_infinite() {
-        return if x > 0.0 { "Inf" } else { "-Inf" }.to_string();
-    }
-    let a = x.abs();
-    if a == 0.0 || (1e-5..1e16).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
+/// Compact human-readable numbers (the engine's, so that `fis check` and the other commands
+/// write numbers alike).
+pub use user_force64::fis::summary::fmt_short;
 
 #[cfg(test)]
 mod tests {

@@ -859,6 +859,37 @@ mod tests {
     }
 
     #[test]
+    fn evaluators_sharing_a_plan_match_fresh_ones() {
+        let text = "[System]\nName='t'\nNumInputs=2\nNumOutputs=2\nNumRules=3\n[Input1]\n\
+                    Name='x'\nRange=[0 1]\nNumMFs=2\nMF1='lo':'trimf',[-1 0 1]\n\
+                    MF2='hi':'trimf',[0 1 2]\n[Input2]\nName='y'\nRange=[0 1]\nNumMFs=2\n\
+                    MF1='lo':'gaussmf',[0.3 0]\nMF2='hi':'gaussmf',[0.3 1]\n[Output1]\n\
+                    Name='u'\nRange=[0 4]\nNumMFs=2\nMF1='a':'trimf',[0 1 2]\n\
+                    MF2='b':'trapmf',[1 2 3 4]\n[Output2]\nName='v'\nRange=[-1 1]\nNumMFs=1\n\
+                    MF1='c':'gaussmf',[0.4 0.2]\n[Rules]\n1 1, 1 1 (1) : 1\n2 -2, 2 -1 (0.5) : 1\n\
+                    2 0, 1 0 (1) : 1\n";
+        let fis = Fis::parse(text, "t.fis").unwrap();
+        let plan = Arc::new(EvalPlan::new(&fis));
+        let mut a = Evaluator::from_plan(Arc::clone(&plan));
+        let mut b = a.clone();
+        assert!(Arc::ptr_eq(a.plan(), &plan) && Arc::ptr_eq(b.plan(), &plan));
+        let mut fresh = Evaluator::new(&fis);
+        let (mut ya, mut yb, mut yf) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        for k in 0..50 {
+            let x = [k as f64 / 49.0, 1.0 - k as f64 / 61.0];
+            let x2 = [x[1], x[0]];
+            // Interleaved: each evaluator's scratch is its own.
+            a.eval(&x, &mut ya).unwrap();
+            b.eval(&x2, &mut yb).unwrap();
+            fresh.eval(&x, &mut yf).unwrap();
+            assert_eq!(ya.map(f64::to_bits), yf.map(f64::to_bits), "at {x:?}");
+            assert_eq!(a.rule_strengths(), fresh.rule_strengths());
+            fresh.eval(&x2, &mut yf).unwrap();
+            assert_eq!(yb.map(f64::to_bits), yf.map(f64::to_bits), "at {x2:?}");
+        }
+    }
+
+    #[test]
     fn options_validated() {
         let text = "[System]\nName='t'\nNumInputs=1\nNumOutputs=1\nNumRules=1\n[Input1]\n\
                     Name='x'\nRange=[0 1]\nNumMFs=1\nMF1='a':'trimf',[0 0.5 1]\n[Output1]\n\

@@ -39,3 +39,27 @@ pub fn summary(fis: &Fis, path: &str) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::summary;
+    use user_force64::fis::Fis;
+
+    #[test]
+    fn check_text_is_the_engine_summary_plus_path_and_notes() {
+        let text = "[System]\nName='t'\nNumInputs=1\nNumOutputs=1\nNumRules=1\n[Input1]\n\
+                    Name='x'\nRange=[0 1]\nNumMFs=2\nMF1='a':'trimf',[0 0.5 1]\n\
+                    MF2='b':'trimf',[0 1 2]\n[Output1]\nName='y'\nRange=[0 1]\nNumMFs=1\n\
+                    MF1='c':'trimf',[0 0.5 1]\n[Rules]\n1, 1 (1) : 1\n";
+        let fis = Fis::parse(text, "t.fis").unwrap();
+        let s = summary(&fis, "m.fis");
+        assert_eq!(
+            s,
+            format!(
+                "m.fis: OK\n{}note: MF2 'b' of input 1 (x) is used by no rule\n",
+                fis.summary()
+            )
+        );
+        assert_eq!(fis.to_string(), fis.summary());
+    }
+}

@@ -195,14 +195,8 @@ pub struct Evaluator {
 
 impl fmt::Debug for Evaluator {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let p = &self.plan;
         f.debug_struct("Evaluator")
-            .field("sugeno", &p.sugeno)
-            .field("inputs", &p.n_in)
-            .field("outputs", &p.n_out)
-            .field("rules", &p.n_rules)
-            .field("points", &p.points)
-            .field("fast_path", &p.uses_fast_path())
+            .field("plan", &*self.plan)
             .finish_non_exhaustive()
     }
 }

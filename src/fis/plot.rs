@@ -38,28 +38,10 @@ pub struct PlotError {
     pub source: std::io::Error,
 }
 
-/// Formats `x` compactly for human-readable text (axis ticks, summaries, warnings): the shortest
-/// decimal that reads back as `x`, in fixed notation for 1e-5 <= |x| < 1e16 (`10`, `0.25`,
-/// `0.166666666666667`), otherwise in exponent form (`1e-7`, `1.5e300`).
-pub fn fmt_short(x: f64) -> String {
-    if x.is_nan() {
-        return "NaN".to_string();
-    }
-    if x.is_infinite() {
-        return if x > 0.0 { "Inf" } else { "-Inf" }.to_string();
-    }
-    let a = x.abs();
-    if a == 0.0 || (1e-5..1e16).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
+pub use super::summary::fmt_short;
 
 /// `[lo hi]` as MATLAB's `mat2str` writes a range, in [`fmt_short`] form.
-pub fn range_str(r: [f64; 2]) -> String {
-    format!("[{} {}]", fmt_short(r[0]), fmt_short(r[1]))
-}
+pub use super::summary::range_text as range_str;
 
 /// Writes every picture of `fis` into the existing folder `dir`, as `fis plot` does:
 /// `STEM_input<k>_<name>.svg` per input, `STEM_output<k>_<name>.svg` per Mamdani output and

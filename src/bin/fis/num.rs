@@ -80,8 +80,9 @@ pub fn fmt_fixed(x: f64, decimals: usize) -> String {
     format!("{x:.decimals$}")
 }
 
-/// Compact number text (axis ticks, summaries, warnings): the library's, shared with `fis plot`.
-pub use user_force64::fis::plot::fmt_short;
+/// Compact human-readable numbers (the engine's, so that `fis check` and the other commands
+/// write numbers alike).
+pub use user_force64::fis::summary::fmt_short;
 
 #[cfg(test)]
 mod tests {

@@ -193,8 +193,6 @@ pub struct Simulation {
     k0_half: Matrix6<f64>,
     /// (i, j, reversed weighted kernel K_ij[k]·w_k·Δt for k = L … 1)
     pairs: Vec<(usize, usize, Vec<f64>)>,
-    /// Per velocity DOF j, the indices into `pairs` of its kernels K_ij (in `pairs` order).
-    pairs_by_velocity: [Vec<usize>; 6],
     hist_len: usize,
     ring: [Vec<f64>; 6],
     ring_pos: usize,
@@ -270,11 +268,6 @@ impl Simulation {
                 pairs.push((i, j, v));
             }
         }
-        let pairs_by_velocity = std::array::from_fn(|j| {
-            (0..pairs.len())
-                .filter(|&p| pairs[p].1 == j)
-                .collect::<Vec<usize>>()
-        });
         let k0_half = kernel.samples[0] * (0.5 * cfg.dt);
         let waves = WaveLoads::compute(db, waves, cfg.dt, steps + 1)?;
         let ring = std::array::from_fn(|_| vec![0.0; 2 * hist_len]);
@@ -286,7 +279,6 @@ impl Simulation {
             damping: ship.viscous_damping,
             k0_half,
             pairs,
-            pairs_by_velocity,
             hist_len,
             ring,
             ring_pos: 0,
@@ -318,38 +310,12 @@ impl Simulation {
     }
 
     /// Convolution history Σ_{k≥1} w_k K_k v_{n+1−k} Δt for the velocities pushed so far.
-    ///
-    /// The kernels that multiply the same velocity history are dotted with it in one pass
-    /// ([`crate::waves::dot2_many`]: each history sample is loaded once for up to three
-    /// kernels), and each DOF's terms are then added in the order of `pairs`; every dot
-    /// product keeps [`crate::waves::dot2`]'s summation order, so the result is bit-identical
-    /// to one `dot2` per pair.
     fn history(&self) -> Vector6<f64> {
         let l = self.hist_len;
         let start = self.ring_pos; // oldest sample
-        let mut dots = [0.0; 36];
-        for (j, group) in self.pairs_by_velocity.iter().enumerate() {
-            let b = &self.ring[j][start..start + l];
-            for chunk in group.chunks(3) {
-                match *chunk {
-                    [p] => dots[p] = crate::waves::dot2(&self.pairs[p].2, b),
-                    [p, q] => {
-                        [dots[p], dots[q]] =
-                            crate::waves::dot2_many([&self.pairs[p].2, &self.pairs[q].2], b);
-                    }
-                    [p, q, r] => {
-                        [dots[p], dots[q], dots[r]] = crate::waves::dot2_many(
-                            [&self.pairs[p].2, &self.pairs[q].2, &self.pairs[r].2],
-                            b,
-                        );
-                    }
-                    _ => unreachable!("chunks of at most 3"),
-                }
-            }
-        }
         let mut h = Vector6::zeros();
-        for ((i, _, _), d) in self.pairs.iter().zip(dots) {
-            h[*i] += d;
+        for (i, j, kr) in &self.pairs {
+            h[*i] += crate::waves::dot2(kr, &self.ring[*j][start..start + l]);
         }
         h
     }

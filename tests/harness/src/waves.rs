@@ -323,56 +323,9 @@ pub(crate) fn dot2(a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
-/// `N` dot products of the rows `a[n]` with the same `b` in one pass over `b`; each is
-/// computed exactly as [`dot2`] computes it (same partial sums, same order), so the results are
-/// bit-identical to `N` calls of `dot2`.
-#[inline]
-pub(crate) fn dot2_many<const N: usize>(a: [&[f64]; N], b: &[f64]) -> [f64; N] {
-    let n = a.iter().fold(b.len(), |n, x| n.min(x.len()));
-    let b = &b[..n];
-    let a = a.map(|x| &x[..n]);
-    let mut acc = [[0.0f64; 8]; N];
-    let full = n - n % 8;
-    let mut c = 0;
-    while c < full {
-        let y: &[f64; 8] = b[c..c + 8].try_into().expect("8 samples");
-        for (row, acc) in a.iter().zip(acc.iter_mut()) {
-            let x: &[f64; 8] = row[c..c + 8].try_into().expect("8 samples");
-            for l in 0..8 {
-                acc[l] += x[l] * y[l];
-            }
-        }
-        c += 8;
-    }
-    let mut out = [0.0; N];
-    for ((o, acc), row) in out.iter_mut().zip(&acc).zip(&a) {
-        let mut s = (acc[0] + acc[4]) + (acc[1] + acc[5]) + (acc[2] + acc[6]) + (acc[3] + acc[7]);
-        for (x, y) in row[full..].iter().zip(&b[full..]) {
-            s += x * y;
-        }
-        *o = s;
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn dot_many_is_bit_identical_to_single_dots() {
-        for n in [0, 1, 7, 8, 9, 37, 1199] {
-            let a: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
-            let c: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos() / 7.0).collect();
-            let b: Vec<f64> = (0..n).map(|i| 1.0 / (i as f64 + 1.3)).collect();
-            let [x, y, z] = dot2_many([&a, &c, &a], &b);
-            assert_eq!(x.to_bits(), dot2(&a, &b).to_bits(), "n {n}");
-            assert_eq!(y.to_bits(), dot2(&c, &b).to_bits(), "n {n}");
-            assert_eq!(z.to_bits(), x.to_bits());
-            let [p, q] = dot2_many([&c, &a], &b);
-            assert_eq!((p.to_bits(), q.to_bits()), (y.to_bits(), x.to_bits()));
-        }
-    }
 
     #[test]
     fn jonswap_integrates_to_hs() {

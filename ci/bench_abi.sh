@@ -5,15 +5,16 @@
 #
 # Usage: bash ci/bench_abi.sh [CALLS] [RUNS]     (defaults 200000 calls, 3 runs)
 # Prints each run and the median per mode ("default" = the shipped config's logging, "off" =
-# no per-step CSV). Builds the release library first unless SKIP_BUILD=1.
+# no per-step CSV). Builds the release library first unless SKIP_BUILD=1; LIB=PATH times another
+# build of the library (e.g. a baseline) instead of target/release/libuser_force64.so.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 calls=${1:-200000}
 runs=${2:-3}
-if [ "${SKIP_BUILD:-0}" != 1 ]; then
+if [ "${SKIP_BUILD:-0}" != 1 ] && [ -z "${LIB:-}" ]; then
   cargo build --release --locked --lib
 fi
-lib="$PWD/target/release/libuser_force64.so"
+lib=${LIB:-"$PWD/target/release/libuser_force64.so"}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 gcc -O2 -Wall -Wextra -Werror -std=c11 -D_DEFAULT_SOURCE -o "$work/bench_user_force" \

@@ -414,6 +414,7 @@ impl LegLoads {
     }
 
     /// Adds the delivered force `f` (N) of a leg with kinematics `kin`.
+    #[inline]
     pub fn add(&mut self, kin: &LegKinematics, f: Real) {
         let fv = kin.unit * f;
         self.force += fv;
@@ -715,6 +716,7 @@ impl Platform {
 
     /// Pipeline step 3, leg kinematics: lever arm, unit vector, length and rate of leg `i`
     /// at the pose `body`.
+    #[inline]
     #[must_use]
     pub fn leg_kinematics(&self, body: &BodyState, i: usize) -> LegKinematics {
         let r = body.lever(&self.pad_joints[i]);
@@ -734,6 +736,7 @@ impl Platform {
     /// Pipeline step 4, leg force with limits: the spring-damper, preload and friction force
     /// of leg `i` with coefficients `co`, scaled by `ramp`, then (with `limits`) saturated at
     /// the leg's capacities with its end stop added. `rest_length` is the leg's L0 (m).
+    #[inline]
     #[must_use]
     pub fn leg_force(
         &self,

@@ -65,51 +65,37 @@ pub struct StructureState {
     pub cog: Cog,
 }
 
-impl Pose {
-    /// `[surge, sway, heave, roll, pitch, yaw]`.
-    #[must_use]
-    pub fn to_array(&self) -> [Real; 6] {
-        [
-            self.surge, self.sway, self.heave, self.roll, self.pitch, self.yaw,
-        ]
-    }
+/// The `[surge, sway, heave, roll, pitch, yaw]` array form shared by [`Pose`] and
+/// [`Velocity`] (one implementation for both six-DOF types).
+macro_rules! six_dof_array {
+    ($t:ty) => {
+        impl $t {
+            /// `[surge, sway, heave, roll, pitch, yaw]`.
+            #[must_use]
+            pub fn to_array(&self) -> [Real; 6] {
+                [
+                    self.surge, self.sway, self.heave, self.roll, self.pitch, self.yaw,
+                ]
+            }
 
-    /// From `[surge, sway, heave, roll, pitch, yaw]`.
-    #[must_use]
-    pub fn from_array(a: [Real; 6]) -> Self {
-        Self {
-            surge: a[0],
-            sway: a[1],
-            heave: a[2],
-            roll: a[3],
-            pitch: a[4],
-            yaw: a[5],
+            /// From `[surge, sway, heave, roll, pitch, yaw]`.
+            #[must_use]
+            pub fn from_array(a: [Real; 6]) -> Self {
+                Self {
+                    surge: a[0],
+                    sway: a[1],
+                    heave: a[2],
+                    roll: a[3],
+                    pitch: a[4],
+                    yaw: a[5],
+                }
+            }
         }
-    }
+    };
 }
 
-impl Velocity {
-    /// `[surge, sway, heave, roll, pitch, yaw]`.
-    #[must_use]
-    pub fn to_array(&self) -> [Real; 6] {
-        [
-            self.surge, self.sway, self.heave, self.roll, self.pitch, self.yaw,
-        ]
-    }
-
-    /// From `[surge, sway, heave, roll, pitch, yaw]`.
-    #[must_use]
-    pub fn from_array(a: [Real; 6]) -> Self {
-        Self {
-            surge: a[0],
-            sway: a[1],
-            heave: a[2],
-            roll: a[3],
-            pitch: a[4],
-            yaw: a[5],
-        }
-    }
-}
+six_dof_array!(Pose);
+six_dof_array!(Velocity);
 
 impl Cog {
     /// `[x, y, z]`.
@@ -208,5 +194,19 @@ impl StructureLoad {
     #[must_use]
     pub fn added_mass_is_finite(&self) -> bool {
         self.added_mass.0.iter().all(|x| x.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn six_dof_arrays_round_trip() {
+        let a = [1.0, 2.0, 3.0, 0.1, -0.2, 0.3];
+        assert_eq!(Pose::from_array(a).to_array(), a);
+        assert_eq!(Velocity::from_array(a).to_array(), a);
+        assert_eq!(Pose::from_array(a).sway, 2.0);
+        assert_eq!(Velocity::from_array(a).yaw, 0.3);
     }
 }

@@ -562,7 +562,7 @@ impl Platform {
         res: &mut PlatformResult,
     ) -> Result<(), CoreError> {
         let (body, time) = (call.body, call.time);
-        *output = self.advance_memory(settings, body, time, call.memory);
+        self.advance_memory(settings, body, time, call.memory, output);
         *res = PlatformResult::default();
         let co = self.coefficients(control, body, output)?;
         res.sd = co.sd;
@@ -623,19 +623,20 @@ impl Platform {
         Ok(())
     }
 
-    /// Pipeline step 1, pose → memory: `memory` advanced to the pose `body` at `time` (s):
-    /// the pad re-attaches when its delay has passed and the hull is within reach, the balance
-    /// pose follows the hull with its time constant, and the cached rest geometry (rest
-    /// lengths, rest pad centre) is recomputed when the balance pose or the COG moved.
-    #[must_use]
+    /// Pipeline step 1, pose → memory: writes to `out` the `memory` advanced to the pose
+    /// `body` at `time` (s): the pad re-attaches when its delay has passed and the hull is
+    /// within reach, the balance pose follows the hull with its time constant, and the cached
+    /// rest geometry (rest lengths, rest pad centre) is recomputed when the balance pose or the
+    /// COG moved. (An out-parameter: the state is copied once, not returned and copied again.)
     pub fn advance_memory(
         &self,
         settings: &EvalSettings,
         body: &BodyState,
         time: Real,
         memory: &PlatformState,
-    ) -> PlatformState {
-        let mut out = *memory;
+        out: &mut PlatformState,
+    ) {
+        *out = *memory;
         let pose = pose_of(body);
         if !out.attached
             && self.reattach_delay >= 0.0
@@ -676,7 +677,6 @@ impl Platform {
             out.rest_cog = body.cog;
         }
         out.time = time;
-        out
     }
 
     /// Pipeline step 2, deviation → coefficients: the FIS inputs from the pad's deviation
@@ -1421,7 +1421,8 @@ mod tests {
         let settings = EvalSettings::from_config(&c);
         let body = sway(-0.05);
         // Attached: the balance moves 1 − e^(−dt/τ) of the way and the rest geometry follows.
-        let m = p.advance_memory(&settings, &body, 1.0, &s);
+        let mut m = s;
+        p.advance_memory(&settings, &body, 1.0, &s, &mut m);
         let alpha = 1.0 - (-0.1f64).exp();
         assert!((m.balance[1] + 0.05 * alpha).abs() < 1e-15 && m.time == 1.0);
         assert_ne!(m.rest_pad, s.rest_pad);
@@ -1431,9 +1432,11 @@ mod tests {
             release_time: 0.0,
             ..s
         };
-        let m = p.advance_memory(&settings, &body, 31.0, &released);
+        let mut m = s;
+        p.advance_memory(&settings, &body, 31.0, &released, &mut m);
         assert!(m.attached && m.attach_time == 31.0 && m.balance[1] == -0.05);
-        let early = p.advance_memory(&settings, &body, 10.0, &released);
+        let mut early = s;
+        p.advance_memory(&settings, &body, 10.0, &released, &mut early);
         assert!(!early.attached);
     }
 

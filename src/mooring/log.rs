@@ -739,7 +739,15 @@ mod tests {
             }
             x *= 1.37;
         }
-        for v in [0.0, -0.0, 1e-291, f64::NAN, f64::INFINITY, f64::MIN_POSITIVE, f64::MAX] {
+        for v in [
+            0.0,
+            -0.0,
+            1e-291,
+            f64::NAN,
+            f64::INFINITY,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+        ] {
             assert_eq!(sci(v), reference_sci(v), "{v:e}");
         }
         assert!(n > 10_000);

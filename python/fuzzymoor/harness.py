@@ -289,6 +289,10 @@ def _study_dask(
     text = study_file.read_text(encoding="utf-8")
     jobs = _study_jobs(study_file)
     n = len(jobs)
+    if n == 0:
+        # An empty or unreadable grid: let the program say what is wrong with the study file.
+        _run_program(["study", str(study_file), "--shard", "1/1", "--out", str(out_dir / "check")])
+        raise HarnessError(f"{study_file}: the study has no jobs")
     futures = {}
     for i, (condition, seed) in enumerate(jobs):
         fut = client.submit(

@@ -414,7 +414,10 @@ impl PyFis {
     /// rule fired or a Mamdani output set was empty, emits one `FisWarning` (see
     /// `diagnostics`). Raises `ValueError` naming the expected shape for a wrong shape or a
     /// non-numeric array. The GIL is released while evaluating.
-    #[pyo3(signature = (x, points = DEFAULT_POINTS as i64, trace = false))]
+    #[pyo3(
+        signature = (x, points = DEFAULT_POINTS as i64, trace = false),
+        text_signature = "(self, /, x, points=101, trace=False)"
+    )]
     fn eval<'py>(
         &self,
         py: Python<'py>,
@@ -447,7 +450,10 @@ impl PyFis {
     /// `inputs_out_of_range` (input values outside their ranges, NaN not counted),
     /// `no_rule_fired` (rows where no rule fired), `empty_outputs` (Mamdani outputs whose
     /// aggregated fuzzy set was empty although some rule fired). Emits no warning.
-    #[pyo3(signature = (x, points = DEFAULT_POINTS as i64))]
+    #[pyo3(
+        signature = (x, points = DEFAULT_POINTS as i64),
+        text_signature = "(self, /, x, points=101)"
+    )]
     fn diagnostics<'py>(
         &self,
         py: Python<'py>,

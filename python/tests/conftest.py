@@ -56,8 +56,10 @@ def fis_program() -> Path:
 
 @pytest.fixture(scope="session")
 def harness_program() -> Path:
-    """The harness program; fuzzymoor.harness is pointed at the same one."""
-    p = _program("aqwa-harness")
+    """The harness program (``FUZZYMOOR_HARNESS`` if set, else the newest build); fuzzymoor.harness
+    is pointed at the same one."""
+    env = os.environ.get("FUZZYMOOR_HARNESS")
+    p = Path(env) if env else _program("aqwa-harness")
     os.environ["FUZZYMOOR_HARNESS"] = str(p)
     return p
 

@@ -21,5 +21,5 @@ fi
 py_venv="${FUZZYMOOR_PY_VENV:-$PWD/python/target/ci-venv}"
 python3 -m venv "$py_venv"
 "$py_venv/bin/python" -m pip install -q --upgrade pip
-"$py_venv/bin/python" -m pip install -q ./python pytest numpy "dask[distributed]"
+"$py_venv/bin/python" -m pip install -q ./python pytest numpy "dask[distributed]" matplotlib
 (cd python && "$py_venv/bin/python" -m pytest -q -p no:cacheprovider tests)

@@ -1,6 +1,7 @@
 """Cost per row of ``Fis.eval`` on a 10^5-row array, against ``fis bench`` (ns/eval) on the same
-rows, and against pyfuzzylite's vectorised evaluation and scikit-fuzzy's ControlSystem, measured
-the same way (the best of several timed passes over the same array, after one warm-up pass).
+rows (one pass of each per round, alternately, the best of ``--repeat`` rounds), and against
+pyfuzzylite's vectorised evaluation and scikit-fuzzy's ControlSystem, measured the same way (the
+best of several timed passes over the same array, after one warm-up pass).
 
 Usage::
 
@@ -41,18 +42,34 @@ def best_seconds(fn, repeat: int) -> float:
     return best
 
 
-def fis_bench_ns(program: Path, model: Path, x: np.ndarray) -> float:
-    """``fis bench``'s ns/eval on the rows ``x`` (its last line)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        csv = Path(tmp) / "in.csv"
-        np.savetxt(csv, x, delimiter=",", fmt="%.17g")
-        out = subprocess.run(
-            [str(program), "bench", str(model), str(csv)], capture_output=True, text=True, check=True
-        ).stdout
+def fis_bench_ns(program: Path, model: Path, csv: Path) -> float:
+    """``fis bench --repeat 1``'s ns/eval on the rows of ``csv`` (its last line)."""
+    out = subprocess.run(
+        [str(program), "bench", str(model), str(csv), "--repeat", "1"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     m = re.search(r"([0-9.]+) ns/eval\s*$", out.strip())
     if not m:
         raise RuntimeError(f"unexpected fis bench output: {out}")
     return float(m.group(1))
+
+
+def engine_vs_cli(fis, program: Path, model: Path, x: np.ndarray, repeat: int) -> tuple[float, float]:
+    """Best ns/row of ``Fis.eval`` and best ns/eval of ``fis bench`` on the same rows, timed
+    alternately (one pass each per round, ``repeat`` rounds), so both see the same machine load."""
+    py, cli = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        csv = Path(tmp) / "in.csv"
+        np.savetxt(csv, x, delimiter=",", fmt="%.17g")
+        fis.eval(x)
+        for _ in range(repeat):
+            t = time.perf_counter()
+            fis.eval(x)
+            py.append((time.perf_counter() - t) / len(x) * 1e9)
+            cli.append(fis_bench_ns(program, model, csv))
+    return min(py), min(cli)
 
 
 def pyfuzzylite_ns(fll: Path, x: np.ndarray, repeat: int) -> tuple[float, np.ndarray] | None:
@@ -130,8 +147,7 @@ def main() -> int:
     hi = np.array([r[1] for r in fis.input_ranges])
     x = np.random.default_rng(2024).uniform(lo, hi, size=(a.rows, len(lo)))
     y = fis.eval(x)
-    py_ns = best_seconds(lambda: fis.eval(x), a.repeat) / a.rows * 1e9
-    cli_ns = fis_bench_ns(a.fis, a.model, x)
+    py_ns, cli_ns = engine_vs_cli(fis, a.fis, a.model, x, a.repeat)
     print(f"model {a.model.name}: {a.rows} rows, best of {a.repeat} passes")
     print(f"fuzzymoor Fis.eval      {py_ns:10.1f} ns/row")
     print(f"fis bench (same rows)   {cli_ns:10.1f} ns/eval   Fis.eval / fis bench = {py_ns / cli_ns:.2f}")

@@ -292,19 +292,19 @@ impl PyFis {
 }
 
 /// A `(n, k)` array from row-major data, or a `(k,)` array when the input was one row.
-fn to_numpy<'py>(py: Python<'py>, data: Vec<f64>, n: usize, k: usize, single: bool) -> Py<PyAny> {
+fn to_numpy(
+    py: Python<'_>,
+    data: Vec<f64>,
+    n: usize,
+    k: usize,
+    single: bool,
+) -> PyResult<Py<PyAny>> {
     if single {
-        Array1::from_vec(data).into_pyarray(py).into_any().unbind()
-    } else {
-        // `data` has exactly n * k elements by construction.
-        match Array2::from_shape_vec((n, k), data) {
-            Ok(a) => a.into_pyarray(py).into_any().unbind(),
-            Err(_) => Array2::<f64>::zeros((n, k))
-                .into_pyarray(py)
-                .into_any()
-                .unbind(),
-        }
+        return Ok(Array1::from_vec(data).into_pyarray(py).into_any().unbind());
     }
+    let a = Array2::from_shape_vec((n, k), data)
+        .map_err(|e| PyValueError::new_err(format!("internal shape error ({n}, {k}): {e}")))?;
+    Ok(a.into_pyarray(py).into_any().unbind())
 }
 
 #[pymethods]
@@ -435,9 +435,9 @@ impl PyFis {
                 1,
             )?;
         }
-        let y = to_numpy(py, res.y, n, self.fis.num_outputs(), single);
+        let y = to_numpy(py, res.y, n, self.fis.num_outputs(), single)?;
         if trace {
-            let w = to_numpy(py, res.w, n, self.fis.rules().len(), single);
+            let w = to_numpy(py, res.w, n, self.fis.rules().len(), single)?;
             Ok(PyTuple::new(py, [y, w])?.into_any().unbind())
         } else {
             Ok(y)

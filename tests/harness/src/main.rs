@@ -60,11 +60,42 @@ enum Command {
         no_series: bool,
     },
     /// Run a study: every (condition, seed) of the grid, each job in its own process.
-    Study(study_cli::StudyArgs),
+    Study {
+        /// STUDY.json: a case file without sea_states, plus "grid": {"h4", "tp", "heading",
+        /// "seeds"}.
+        study: PathBuf,
+        /// Output folder: study.json, report.md and its plots, jobs.json, runs/ (one folder per
+        /// job).
+        #[arg(long, default_value = "study")]
+        out: PathBuf,
+        /// Jobs run at once, each in its own process (default: the number of cores).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+        jobs: Option<u32>,
+        /// Run only the I-th of N slices of the jobs (1-based, for cluster job arrays); writes
+        /// jobs.json only, for `study-merge`.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<aqwa_harness::study::Shard>,
+    },
     /// Merge the folders of `study --shard` runs into one study.json and report.md.
-    StudyMerge(study_cli::MergeArgs),
-    /// Render report.md and its plots from a study.json (or check they are up to date).
-    StudyReport(study_cli::ReportArgs),
+    StudyMerge {
+        /// The shard folders (each holds the jobs.json of a `study --shard` run).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder for study.json and report.md.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Render report.md and its plots from a study.json (or check that they are up to date).
+    StudyReport {
+        /// A study.json written by `study` or `study-merge`.
+        study_json: PathBuf,
+        /// Folder for report.md and its plots (default: the study.json's folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write nothing; exit with 1 when report.md or a plot differs from a fresh render.
+        #[arg(long)]
+        check: bool,
+    },
 }
 
 mod study_cli;

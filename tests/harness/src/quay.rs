@@ -252,6 +252,33 @@ mod tests {
     }
 
     #[test]
+    fn the_contact_force_has_no_cap_and_roll_loads_the_deck_edge() {
+        // The free run's peak at H4% 1.8 m (179.995 MN, printed 180.00 MN) is five deck-edge
+        // points about 8.4 cm into the face while the ship rolls −0.65° toward the quay, not a
+        // saturation: the force stays k δ per point far beyond it.
+        let cog = Vector3::new(0.0, 0.0, 3.0);
+        let q = QuayContact::new(&QuaySpec::default(), 28.0, &cog).unwrap();
+        let (p, v) = at(3.1, 0.0, 0.0);
+        let (_, s) = q.evaluate(&p, &v);
+        assert!((s.normal_force - 10.0 * QUAY_STIFFNESS * 0.1).abs() < 1e-3 * s.normal_force);
+        assert!(s.normal_force > 3.9e8);
+        // Sway 2.95 m and roll φ = −0.65° about the COG (z = 3 m): the deck points (arm 12 m up)
+        // move by −12 sin φ toward the quay, the waterline points (3 m down) away from it.
+        let phi = (-0.65f64).to_radians();
+        let mut p = Vector6::zeros();
+        p[1] = 2.95;
+        p[3] = phi;
+        let (load, s) = q.evaluate(&p, &Vector6::zeros());
+        let deck = 2.95 + 25.0 * phi.cos() - 12.0 * phi.sin() - 25.0 - 3.0;
+        let waterline = 2.95 + 25.0 * phi.cos() + 3.0 * phi.sin() - 25.0 - 3.0;
+        assert!(deck > 0.08 && waterline < 0.0, "{deck} {waterline}");
+        assert!((s.penetration - deck).abs() < 1e-9);
+        assert!((s.normal_force - 5.0 * QUAY_STIFFNESS * deck).abs() < 1e-6 * s.normal_force);
+        // The deck-edge push heels the ship back (positive roll moment).
+        assert!(load[3] > 0.0, "{load}");
+    }
+
+    #[test]
     fn contact_events_count_touchdowns() {
         let f = [0.0, 1.0, 2.0, 0.0, 0.0, 5.0, 0.0];
         let (t, peak, events) = contact_stats(&f, 0.1);

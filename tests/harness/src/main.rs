@@ -75,6 +75,10 @@ enum Command {
         /// jobs.json only, for `study-merge`.
         #[arg(long, value_name = "I/N")]
         shard: Option<aqwa_harness::study::Shard>,
+        /// Reuse the summary.json of every job whose folder already holds the same case.json (a
+        /// study stopped part-way); the other jobs run.
+        #[arg(long)]
+        resume: bool,
     },
     /// Merge the folders of `study --shard` runs into one study.json and report.md.
     StudyMerge {

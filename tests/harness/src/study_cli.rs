@@ -16,7 +16,8 @@ pub fn main(command: Command) -> ExitCode {
             out,
             jobs,
             shard,
-        } => run_study(&study, out, jobs, shard),
+            resume,
+        } => run_study(&study, out, jobs, shard, resume),
         Command::StudyMerge { dirs, out } => {
             study::merge(&dirs, &out, Some(std::env::args().collect())).map(|_| {
                 println!("study.json and report.md in {}", out.display());
@@ -41,6 +42,7 @@ fn run_study(
     out: PathBuf,
     jobs: Option<u32>,
     shard: Option<Shard>,
+    resume: bool,
 ) -> anyhow::Result<ExitCode> {
     let s = match Study::from_file(file) {
         Ok(s) => s,
@@ -61,6 +63,7 @@ fn run_study(
         progress: true,
         command_line: Some(std::env::args().collect()),
         source: Some(file.to_path_buf()),
+        resume,
     };
     study::run(&s, &opts)?;
     match shard {

@@ -282,6 +282,9 @@ pub struct StudyOptions {
     pub command_line: Option<Vec<String>>,
     /// The study file, recorded with its SHA-256 in `run_info`.
     pub source: Option<PathBuf>,
+    /// Reuse a job's `summary.json` when its folder already holds the same `case.json` (a study
+    /// stopped part-way, or a grid extended); otherwise every job runs.
+    pub resume: bool,
 }
 
 /// The content of `jobs.json`.
@@ -318,13 +321,24 @@ pub fn run(study: &Study, opts: &StudyOptions) -> anyhow::Result<Option<aggregat
         .filter(|(j, _)| opts.shard.is_none_or(|s| s.holds(*j)))
         .map(|(_, job)| job)
         .collect();
+    let mut reuse = Vec::with_capacity(jobs.len());
     for job in &jobs {
         let dir = study.job_dir(out, job);
         std::fs::create_dir_all(&dir)
             .with_context(|| format!("cannot create {}", dir.display()))?;
-        let text = serde_json::to_string_pretty(&study.job_case(job))?;
+        let text = serde_json::to_string_pretty(&study.job_case(job))? + "\n";
         let p = dir.join("case.json");
-        std::fs::write(&p, text + "\n").with_context(|| format!("cannot write {}", p.display()))?;
+        let summary = dir.join(crate::outputs::SUMMARY);
+        let same = std::fs::read_to_string(&p).is_ok_and(|old| old == text);
+        reuse.push(opts.resume && same && summary.is_file());
+        if !same {
+            // A job whose case changed never keeps an older summary.
+            if summary.is_file() {
+                std::fs::remove_file(&summary)
+                    .with_context(|| format!("cannot remove {}", summary.display()))?;
+            }
+            std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
+        }
     }
     let progress = Progress::new(opts.progress, &jobs, conditions.len());
     let results: Vec<Mutex<Option<anyhow::Result<JobStats>>>> =
@@ -339,7 +353,14 @@ pub fn run(study: &Study, opts: &StudyOptions) -> anyhow::Result<Option<aggregat
                     if i >= jobs.len() || failed.load(Ordering::SeqCst) {
                         break;
                     }
-                    let r = run_job(study, &jobs[i], out, &opts.program);
+                    let r = if reuse[i] {
+                        aggregate::read_job(
+                            &study.job_dir(out, &jobs[i]).join(crate::outputs::SUMMARY),
+                            &jobs[i],
+                        )
+                    } else {
+                        run_job(study, &jobs[i], out, &opts.program)
+                    };
                     if r.is_err() {
                         failed.store(true, Ordering::SeqCst);
                     }

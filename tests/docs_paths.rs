@@ -32,6 +32,8 @@ const FILE_EXTENSIONS: &[&str] = &[
 const NOT_IN_REPO: &[&str] = &[
     "fuzzymoor.json",    // the configuration a user writes
     "summary.json",      // written by aqwa-harness run
+    "jobs.json",         // written by aqwa-harness study
+    "case.json",         // a study job's case, written by aqwa-harness study
     "in.csv",            // generic example names in prose
     "trace.csv",         // `fis eval ... 2>trace.csv`
     "m.fis",             // generic example name

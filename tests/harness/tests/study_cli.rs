@@ -150,9 +150,16 @@ fn jobs_1_and_2_and_shards_give_the_same_study() {
     let before = std::fs::metadata(&summary).unwrap().modified().unwrap();
     let other = one.join("runs/h4-1.8m_tp-9s_heading-90deg/seed-7");
     let case = read(&other.join("case.json"));
-    std::fs::write(other.join("case.json"), case.replace("\"seed\": 7", "\"seed\": 8")).unwrap();
+    std::fs::write(
+        other.join("case.json"),
+        case.replace("\"seed\": 7", "\"seed\": 8"),
+    )
+    .unwrap();
     run(&["--resume", "--out", one.to_str().unwrap()]);
-    assert_eq!(std::fs::metadata(&summary).unwrap().modified().unwrap(), before);
+    assert_eq!(
+        std::fs::metadata(&summary).unwrap().modified().unwrap(),
+        before
+    );
     assert_eq!(read(&other.join("case.json")), case);
     assert_eq!(reference, without_run_info(&one));
 

@@ -66,10 +66,13 @@ fn default_gamma() -> f64 {
     3.3
 }
 
+/// A grid list to check: its name, values, the range test and the range in words.
+type RangeCheck<'a> = (&'a str, &'a [f64], fn(f64) -> bool, &'a str);
+
 impl Grid {
     /// Checks the lists: non-empty, no repeats, values in range.
     pub fn validate(&self) -> Result<(), String> {
-        let lists: [(&str, &[f64], fn(f64) -> bool, &str); 3] = [
+        let lists: [RangeCheck<'_>; 3] = [
             ("h4", &self.h4, |v| v >= 0.0, "≥ 0 m"),
             ("tp", &self.tp, |v| v > 0.0, "> 0 s"),
             ("heading", &self.heading, |_| true, "finite"),

@@ -279,11 +279,10 @@ fn motions(o: &mut String, s: &StudyResult) {
     let _ = writeln!(o);
 }
 
+/// The reduction a panel row shows for a condition.
+type Pick<'a> = Box<dyn Fn(&ConditionResult) -> Option<&Reduction> + 'a>;
 /// One panel row of a plot: its label and the reduction it shows per condition.
-type RowPick<'a> = (
-    &'a str,
-    Box<dyn Fn(&ConditionResult) -> Option<&Reduction> + 'a>,
-);
+type RowPick<'a> = (&'a str, Pick<'a>);
 
 /// The three plots' SVG text, in [`PLOTS`] order.
 fn plots(s: &StudyResult) -> anyhow::Result<Vec<String>> {
@@ -294,8 +293,7 @@ fn plots(s: &StudyResult) -> anyhow::Result<Vec<String>> {
         ["std", "range", "max_abs"]
             .into_iter()
             .map(|m| {
-                let f: Box<dyn Fn(&ConditionResult) -> Option<&Reduction>> =
-                    Box::new(move |c| avc(c).and_then(|r| r.metric(m)));
+                let f: Pick<'_> = Box::new(move |c| avc(c).and_then(|r| r.metric(m)));
                 (m, f)
             })
             .collect()
@@ -303,8 +301,7 @@ fn plots(s: &StudyResult) -> anyhow::Result<Vec<String>> {
     let band_rows: Vec<RowPick<'_>> = BANDS
         .into_iter()
         .map(|b| {
-            let f: Box<dyn Fn(&ConditionResult) -> Option<&Reduction>> =
-                Box::new(move |c| avc(c).and_then(|r| r.bands.get(b)));
+            let f: Pick<'_> = Box::new(move |c| avc(c).and_then(|r| r.bands.get(b)));
             (b, f)
         })
         .collect();
@@ -407,11 +404,11 @@ fn grid_plot(
             // One y range per row, 0 included.
             let mut ys = vec![0.0];
             for c in &s.conditions {
-                if let Some(red) = pick(c) {
-                    if let Some(m) = red.mean {
-                        let e = red.ci95.unwrap_or(0.0);
-                        ys.extend([100.0 * (m - e), 100.0 * (m + e)]);
-                    }
+                if let Some(red) = pick(c)
+                    && let Some(m) = red.mean
+                {
+                    let e = red.ci95.unwrap_or(0.0);
+                    ys.extend([100.0 * (m - e), 100.0 * (m + e)]);
                 }
             }
             let (y0, y1) = span(&ys, 0.08);

@@ -1,5 +1,7 @@
 //! `aqwa-harness` command line: `aqwa-harness run [CASE.json] [--out DIR] [--duration SECONDS]
-//! [--transient SECONDS] [--modes LIST] [--sea-state INDEX] [--plugin PATH | --via-server]`.
+//! [--transient SECONDS] [--modes LIST] [--sea-state INDEX] [--plugin PATH | --via-server]`,
+//! `aqwa-harness hydro inspect FILE.AH1 [--json]`, `aqwa-harness hydro export --format ah1
+//! [--out FILE]`.
 //!
 //! Exit status: 0 success, 2 usage error (bad option value, bad case file, an option that does not
 //! fit the case), 1 any other error. A closed stdout (`aqwa-harness run | head`) ends the printing
@@ -53,6 +55,33 @@ enum Command {
         /// loopback.
         #[arg(long, conflicts_with = "plugin")]
         via_server: bool,
+    },
+    /// Hydrodynamic databases: inspect an AQWA `.AH1`, export the built-in one.
+    Hydro {
+        #[command(subcommand)]
+        action: HydroAction,
+    },
+}
+
+/// `aqwa-harness hydro …`.
+#[derive(Subcommand, Debug)]
+enum HydroAction {
+    /// Read an AQWA-LINE `.AH1` file and print what it holds (exit 2 when it is malformed).
+    Inspect {
+        /// The `.AH1` file.
+        file: PathBuf,
+        /// Print the whole database as one JSON document (numbers as written in the file).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write the built-in LNG carrier database in another format.
+    Export {
+        /// Output format (only `ah1`, AQWA-LINE's ASCII database).
+        #[arg(long, value_parser = ["ah1"])]
+        format: String,
+        /// Output file; without it, stdout. An existing file is not overwritten.
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
     },
 }
 
@@ -109,18 +138,38 @@ fn report(message: std::fmt::Arguments<'_>) {
     let _ = writeln!(std::io::stderr().lock(), "{message}");
 }
 
+/// `aqwa-harness hydro inspect|export`: exit 0, or 2 with `error: FILE:LINE: cause` on stderr.
+fn hydro(action: HydroAction) -> ExitCode {
+    let result = match action {
+        HydroAction::Inspect { file, json } => aqwa_harness::hydro::command::inspect(&file, json),
+        HydroAction::Export { out, .. } => aqwa_harness::hydro::command::export_ah1(out.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            report(format_args!("error: {e}"));
+            ExitCode::from(2)
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let Command::Run {
-        case,
-        out,
-        duration,
-        transient,
-        modes,
-        sea_state,
-        plugin,
-        via_server,
-    } = cli.command;
+    let (case, out, duration, transient, modes, sea_state, plugin, via_server) = match cli.command {
+        Command::Hydro { action } => return hydro(action),
+        Command::Run {
+            case,
+            out,
+            duration,
+            transient,
+            modes,
+            sea_state,
+            plugin,
+            via_server,
+        } => (
+            case, out, duration, transient, modes, sea_state, plugin, via_server,
+        ),
+    };
     let plugin = match (via_server, plugin) {
         (true, _) => match aqwa_harness::server_client::default_server() {
             Ok(p) => Some(p),

@@ -2,7 +2,8 @@
 //!
 //! * [`HydroDb`] — frequency-domain coefficients (SI units, 6 DOF surge…yaw, body axes
 //!   x forward, y to port, z up, rotations and moments about [`HydroDb::reference_point`]).
-//! * [`wamit`] / [`aqwa`] — readers for WAMIT `.1 .3 .hst .8` and AQWA `.AH1` files.
+//! * [`wamit`] / [`aqwa`] — readers for WAMIT `.1 .3 .hst .8` and AQWA `.AH1` files;
+//!   [`export`] writes a database as an `.AH1`; [`command`] is `aqwa-harness hydro`.
 //! * [`ship`] — the ship model (mass matrix about the COG, tuned GM, viscous roll damping).
 //! * [`kernel`] — the retardation kernel K(t) of the Cummins equation.
 //!
@@ -11,6 +12,8 @@
 //! the first-order force is `F_j(t) = Re{a X_j e^{i(ωt + ε)}} = a |X_j| cos(ωt + ε + arg X_j)`.
 
 pub mod aqwa;
+pub mod command;
+pub mod export;
 pub mod kernel;
 pub mod ship;
 pub mod wamit;

@@ -10,6 +10,8 @@ pub const LNG_MASS: f64 = 1.468712e8;
 pub const LNG_ROLL_PERIOD: f64 = 14.92;
 /// Beam (m), seed paper Table 1.
 pub const LNG_BEAM: f64 = 50.0;
+/// Draft (m), seed paper Table 1 (depth D = 27 m, draft T = 12 m).
+pub const LNG_DRAFT: f64 = 12.0;
 /// Length between perpendiculars (m), seed paper Table 1.
 pub const LNG_LPP: f64 = 290.0;
 /// Default viscous roll damping, fraction of critical (hydro-model.md §2.1: 3–8 %, 5 % used).
@@ -26,7 +28,8 @@ pub struct ShipParams {
     pub mass: f64,
     /// Dry radii of gyration about the COG, (k_xx, k_yy, k_zz) (m).
     pub radii_of_gyration: Vector3<f64>,
-    /// Target undamped roll period (s) used to tune GM; ignored when `gm` is set.
+    /// Target undamped roll period (s) used to tune GM; ignored when `gm` is set. With neither,
+    /// the database's C44 is kept and GM = C44 / (Δ g).
     pub roll_period: Option<f64>,
     /// Transverse metacentric height GM (m); `None` = tune it to `roll_period`.
     pub gm: Option<f64>,
@@ -127,13 +130,8 @@ impl ShipModel {
                 let (i_eff, _) = model.effective_impedance(db, 3, w);
                 w * w * i_eff / (m * db.g)
             }
-            (None, None) => {
-                return Err(HydroError::new(
-                    &db.source,
-                    0,
-                    "either GM or a roll period is needed",
-                ));
-            }
+            // Neither: keep the database's C44 (an AQWA `HYDSTIFFNESS` as written).
+            (None, None) => db.stiffness[(3, 3)] / (m * db.g),
         };
         if gm.is_nan() || gm <= 0.0 {
             return Err(HydroError::new(
@@ -143,7 +141,9 @@ impl ShipModel {
             ));
         }
         model.gm = gm;
-        model.stiffness[(3, 3)] = m * db.g * gm;
+        if params.gm.is_some() || params.roll_period.is_some() {
+            model.stiffness[(3, 3)] = m * db.g * gm;
+        }
         let roll = model.mode(db, 3);
         model.viscous_damping[(3, 3)] =
             2.0 * params.roll_damping_fraction * (model.stiffness[(3, 3)] * roll.inertia).sqrt();

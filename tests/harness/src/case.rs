@@ -271,6 +271,129 @@ impl Limits {
     }
 }
 
+/// The hydrodynamic database of the vessel (`"hydro"`; absent or `null` = the built-in LNG
+/// carrier). Give exactly one of `aqwa_ah1` and `wamit`; paths resolve from the case file's folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HydroCase {
+    /// An AQWA-LINE `.AH1` file; its coefficients, sea and COG are used as written (AQWA's fixed
+    /// reference axes).
+    #[serde(default)]
+    pub aqwa_ah1: Option<PathBuf>,
+    /// Which structure of the `.AH1` is the vessel (1-based); default 1.
+    #[serde(default)]
+    pub structure: Option<usize>,
+    /// A WAMIT file prefix: reads `PREFIX.1`, `.3`, `.hst` and `.8` when present.
+    #[serde(default)]
+    pub wamit: Option<PathBuf>,
+    /// WAMIT: water density of the normalisation (kg/m³).
+    #[serde(default)]
+    pub rho: Option<f64>,
+    /// WAMIT: gravity of the normalisation (m/s²).
+    #[serde(default)]
+    pub g: Option<f64>,
+    /// WAMIT: length scale ULEN (m).
+    #[serde(default)]
+    pub ulen: Option<f64>,
+    /// WAMIT: water depth (m).
+    #[serde(default)]
+    pub water_depth_m: Option<f64>,
+    /// WAMIT: reference point of the coefficients, the vessel's COG (m, database axes).
+    #[serde(default)]
+    pub cog_m: Option<[f64; 3]>,
+    /// WAMIT: draft (m).
+    #[serde(default)]
+    pub draft_m: Option<f64>,
+}
+
+impl HydroCase {
+    /// Checks that the object names one database with the keys it needs.
+    pub fn validate(&self) -> Result<(), String> {
+        let wamit_keys = [
+            ("rho", self.rho.is_some()),
+            ("g", self.g.is_some()),
+            ("ulen", self.ulen.is_some()),
+            ("water_depth_m", self.water_depth_m.is_some()),
+            ("cog_m", self.cog_m.is_some()),
+            ("draft_m", self.draft_m.is_some()),
+        ];
+        match (&self.aqwa_ah1, &self.wamit) {
+            (Some(_), None) => {
+                if let Some((k, _)) = wamit_keys.iter().find(|(_, set)| *set) {
+                    return Err(format!(
+                        "hydro.{k} belongs to a WAMIT database; an .AH1 carries it"
+                    ));
+                }
+                if self.structure == Some(0) {
+                    return Err("hydro.structure = 0: structures are numbered from 1".into());
+                }
+                Ok(())
+            }
+            (None, Some(_)) => {
+                if self.structure.is_some() {
+                    return Err("hydro.structure applies to an .AH1 only".into());
+                }
+                let missing: Vec<&str> = wamit_keys
+                    .iter()
+                    .filter(|(_, set)| !set)
+                    .map(|(k, _)| *k)
+                    .collect();
+                if !missing.is_empty() {
+                    return Err(format!(
+                        "hydro.wamit needs {} (WAMIT files carry neither constants nor geometry)",
+                        missing.join(", ")
+                    ));
+                }
+                let positive = [self.rho, self.g, self.ulen, self.water_depth_m]
+                    .iter()
+                    .all(|v| v.is_some_and(|v| v.is_finite() && v > 0.0));
+                if !positive || !self.cog_m.is_some_and(|c| c.iter().all(|v| v.is_finite())) {
+                    return Err(
+                        "hydro: rho, g, ulen, water_depth_m must be > 0 and cog_m finite".into(),
+                    );
+                }
+                Ok(())
+            }
+            _ => Err("hydro: give exactly one of aqwa_ah1 or wamit".into()),
+        }
+    }
+}
+
+/// The vessel's own properties (`"vessel"`): every key optional, `null` = from the database (or the
+/// built-in LNG carrier's values for the built-in database).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VesselCase {
+    /// Mass (kg); an `.AH1`: its `MASS[0][0]`; WAMIT: required.
+    pub mass_kg: Option<f64>,
+    /// Dry radii of gyration about the COG `[kxx, kyy, kzz]` (m); an `.AH1`: √(diag(I)/m) of its
+    /// `MASS`; WAMIT: required.
+    pub radii_of_gyration_m: Option<[f64; 3]>,
+    /// Transverse metacentric height (m): C44 = Δ g GM.
+    pub gm_m: Option<f64>,
+    /// Undamped roll period (s) to which GM is tuned; with neither this nor `gm_m`, an `.AH1`
+    /// keeps its C44 as written and the built-in database uses the seed paper's 14.92 s.
+    pub roll_period_s: Option<f64>,
+    /// Viscous roll damping, fraction of critical.
+    pub roll_damping_fraction: f64,
+    /// Hull points `[x, y, z]` (m, database axes) for the quay contact and clearance, used when
+    /// `moorings.quay.points` is not given.
+    pub hull_points: Option<Vec<[f64; 3]>>,
+}
+
+impl Default for VesselCase {
+    fn default() -> Self {
+        Self {
+            mass_kg: None,
+            radii_of_gyration_m: None,
+            gm_m: None,
+            roll_period_s: None,
+            roll_damping_fraction: crate::hydro::ship::DEFAULT_ROLL_DAMPING,
+            hull_points: None,
+        }
+    }
+}
+
 /// A whole case.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -298,6 +421,10 @@ pub struct Case {
     pub plugin: PluginCase,
     /// PIANC limits.
     pub limits: Limits,
+    /// The hydrodynamic database; `null` = the built-in LNG carrier.
+    pub hydro: Option<HydroCase>,
+    /// The vessel's mass, inertia, roll and hull points (defaults from the database).
+    pub vessel: VesselCase,
     /// Where the case file was read from (not part of the JSON).
     #[serde(skip)]
     pub source: Option<PathBuf>,
@@ -373,6 +500,8 @@ impl Case {
             moorings: MooringCase::default(),
             plugin: PluginCase::default(),
             limits: Limits::default(),
+            hydro: None,
+            vessel: VesselCase::default(),
             source: None,
         }
     }
@@ -457,6 +586,13 @@ impl Case {
                 *path = folder.join(&*path);
             }
         }
+        if let Some(h) = &mut self.hydro {
+            for path in [&mut h.aqwa_ah1, &mut h.wamit].into_iter().flatten() {
+                if path.is_relative() {
+                    *path = folder.join(&*path);
+                }
+            }
+        }
     }
 
     /// Checks ranges that serde cannot.
@@ -521,6 +657,10 @@ a shorter transient; on the command line --duration SECONDS, --transient SECONDS
                 ));
             }
         }
+        if let Some(h) = &self.hydro {
+            h.validate()?;
+        }
+        self.validate_vessel()?;
         if self.plugin.i_control.len() > 100 || self.plugin.r_control.len() > 100 {
             return Err("plugin.i_control / r_control: at most 100 values".into());
         }
@@ -538,6 +678,43 @@ a shorter transient; on the command line --duration SECONDS, --transient SECONDS
 (both set I_CONTROL(2)); give one of them"
                 ));
             }
+        }
+        Ok(())
+    }
+}
+
+impl Case {
+    /// Ranges of `vessel` that serde cannot check.
+    fn validate_vessel(&self) -> Result<(), String> {
+        let v = &self.vessel;
+        let pos = |x: f64| x.is_finite() && x > 0.0;
+        if v.gm_m.is_some() && v.roll_period_s.is_some() {
+            return Err("vessel: give at most one of gm_m and roll_period_s".into());
+        }
+        let ok = v.mass_kg.is_none_or(pos)
+            && v.radii_of_gyration_m
+                .is_none_or(|k| k.iter().all(|x| pos(*x)))
+            && v.gm_m.is_none_or(pos)
+            && v.roll_period_s.is_none_or(pos)
+            && v.roll_damping_fraction.is_finite()
+            && v.roll_damping_fraction >= 0.0
+            && v.hull_points
+                .as_ref()
+                .is_none_or(|p| !p.is_empty() && p.iter().flatten().all(|x| x.is_finite()));
+        if !ok {
+            return Err(
+                "vessel: mass_kg, radii_of_gyration_m, gm_m, roll_period_s must be > 0, \
+roll_damping_fraction ≥ 0, hull_points non-empty and finite"
+                    .into(),
+            );
+        }
+        if self.hydro.as_ref().is_some_and(|h| h.wamit.is_some())
+            && (v.mass_kg.is_none() || v.radii_of_gyration_m.is_none())
+        {
+            return Err(
+                "vessel.mass_kg and vessel.radii_of_gyration_m are required with a WAMIT database"
+                    .into(),
+            );
         }
         Ok(())
     }

@@ -103,6 +103,13 @@ impl Model {
         Ok(Self { db, ship })
     }
 
+    /// The model a case names (`hydro` and `vessel`; [`crate::hydro::case_model`]). Errors name
+    /// the case file, and the database file and line for a database problem.
+    pub fn for_case(case: &Case) -> anyhow::Result<Self> {
+        let (db, ship) = crate::hydro::case_model::build(case)?;
+        Ok(Self { db, ship })
+    }
+
     /// Rigid-body + A∞ inertia of surge, sway, yaw (kg, kg, kg·m²).
     pub fn horizontal_inertia(&self) -> [f64; 3] {
         let m = self.ship.mass_matrix + self.infinite_added_mass();
@@ -229,6 +236,7 @@ fn run_info(
         plugin: plugin.map(HashedFile::of).transpose()?,
         modes,
         seeds: seas.iter().map(|s| (s.name.clone(), s.seed)).collect(),
+        hydro_database: None,
     })
 }
 
@@ -472,8 +480,11 @@ pub fn run_mode(
 /// output folder is first cleared of the files an earlier run wrote ([`outputs::prepare`]).
 /// Overrides that do not fit the case are a [`UsageError`].
 pub fn run_case(case: &Case, opts: &RunOptions) -> anyhow::Result<CaseResult> {
-    let (case, seas) = opts.apply(case)?;
-    let model = Model::lng_default()?;
+    let (mut case, seas) = opts.apply(case)?;
+    let model = Model::for_case(&case)?;
+    if case.moorings.quay.points.is_none() {
+        case.moorings.quay.points = case.vessel.hull_points.clone();
+    }
     let plugin = if case.modes.iter().any(|m| m.uses_plugin()) {
         let p = plugin_path(&case, opts)?;
         // A library that does not load fails now, not after the modes before it have run
@@ -483,7 +494,12 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> anyhow::Result<CaseResult> {
     } else {
         None
     };
-    let info = run_info(&case, &seas, plugin.as_deref(), opts.command_line.clone())?;
+    let mut info = run_info(&case, &seas, plugin.as_deref(), opts.command_line.clone())?;
+    info.hydro_database = Some(crate::hydro::case_model::describe(
+        &case,
+        &model.db,
+        &model.ship,
+    ));
     let out = (!opts.no_files).then_some(opts.out.as_path());
     if let Some(o) = out {
         std::fs::create_dir_all(o).with_context(|| format!("cannot create {}", o.display()))?;

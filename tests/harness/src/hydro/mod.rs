@@ -12,6 +12,7 @@
 //! the first-order force is `F_j(t) = Re{a X_j e^{i(ωt + ε)}} = a |X_j| cos(ωt + ε + arg X_j)`.
 
 pub mod aqwa;
+pub mod case_model;
 pub mod command;
 pub mod export;
 pub mod kernel;

@@ -70,6 +70,8 @@ pub struct RunInfo {
     pub modes: BTreeMap<String, ModeFiles>,
     /// Per sea state, the seed of its wave phases.
     pub seeds: BTreeMap<String, u64>,
+    /// The hydrodynamic database and vessel used (source, file hash, structure, COG, mass, GM).
+    pub hydro_database: Option<serde_json::Value>,
 }
 
 #[cfg(test)]

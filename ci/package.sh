@@ -1,16 +1,29 @@
 #!/usr/bin/env bash
-# ci/package.sh — assemble the release package in dist/:
-#   user_force64.dll      Windows x64 (x86_64-pc-windows-gnu, built by ci/windows.sh's build step)
-#   libuser_force64.so    Linux x86-64, built for glibc 2.17 with cargo-zigbuild (loads on RHEL 7 and
-#                         newer); checked with objdump -T (no GLIBC_ version above 2.17) and driven
-#                         by ci/hosts/host.c against the ordinary release build (same forces)
-#   fuzzymoor.exe         Windows x64 socket external-force server (`fuzzymoor serve`, same build)
+# ci/package.sh — build the release package: two archives in dist/,
+#   fuzzymoor-<version>-windows-x64.zip       user_force64.dll + fuzzymoor.exe (+ aqwa-harness.exe
+#                                              when ci/windows.sh built one)
+#   fuzzymoor-<version>-linux-x86_64.tar.gz   libuser_force64.so + fuzzymoor (+ aqwa-harness)
+# each unpacking into one folder fuzzymoor-<version>-<platform>/ that holds:
+#   the plugin            Windows: user_force64.dll (x86_64-pc-windows-gnu, ci/windows.sh's build
+#                         step); Linux: libuser_force64.so built for glibc 2.17 with cargo-zigbuild
+#                         (loads on RHEL 7 and newer), checked with objdump -T (no GLIBC_ version
+#                         above 2.17) and driven by ci/hosts/host.c against the ordinary release
+#                         build (same forces)
+#   fuzzymoor[.exe]       `fuzzymoor serve` (the SUFC external-force server) and `fuzzymoor
+#                         validate` (the MODE 0 checks without AQWA); the Linux one zig-built too
 #   include/              the C header
-#   fis/                  the fuzzy controllers (*.fis) and the example configuration(s) (*.json)
+#   fis/                  the fuzzy controllers (*.fis), the example configurations (*.json) and
+#                         the sample AQWA decks (fis/aqwa/*.dat)
 #   INSTALL-AQWA.md       installation and use in AQWA (from docs/aqwa-install.md)
 #   plugin.md             the plugin reference: ABI, configuration, logs, codes (from docs/plugin.md)
+#   LICENSE               the project's licence
+#   THIRD-PARTY.txt       name, version, licence and repository of every crate compiled in
+#                         (`cargo tree -e normal`)
 #   BUILDINFO.txt         version, commit, compilers, date
 #   SHA256SUMS            checksums of everything above
+# The package self-check unpacks each archive into a clean folder and runs `fuzzymoor validate`
+# on both sample decks from there (the Windows one under Wine, in ci/windows.sh's prefix), and a
+# 60 s harness case with the unpacked Linux aqwa-harness when the package has one.
 #
 #   bash ci/package.sh            # builds (no-op when up to date), then assembles dist/
 #   bash ci/package.sh --reuse    # package the already built DLL and .so without building
@@ -40,7 +53,14 @@ ZIG_VENV=$TGT/zigbuild-venv
 RUN=$TGT/package-run
 MAXULPS=${MAXULPS:-4}   # f32 ulps, as in ci/windows.sh: only libm symbol versions may differ
 EXE=$TGT/win/x86_64-pc-windows-gnu/release/fuzzymoor.exe
+WIN_HARNESS=$TGT/win/x86_64-pc-windows-gnu/release/aqwa-harness.exe   # optional
+LINUX_EXE=$TGT/$LINUX_TARGET/release/fuzzymoor
+LINUX_HARNESS=$TGT/$LINUX_TARGET/release/aqwa-harness                 # optional
 DIST=$ROOT/dist
+VERSION=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1)
+WIN_NAME=fuzzymoor-$VERSION-windows-x64
+LINUX_NAME=fuzzymoor-$VERSION-linux-x86_64
+STAGE=$TGT/package-stage
 reuse=0
 [ "${1:-}" = "--reuse" ] && reuse=1
 
@@ -69,8 +89,9 @@ ensure_zigbuild() {
   cargo-zigbuild --version
 }
 build_portable_so() {
-  ensure_zigbuild && cargo zigbuild --locked --release --lib --target "$LINUX_TARGET.$GLIBC_FLOOR" &&
-    test -f "$SO" && ls -l "$SO"
+  ensure_zigbuild && cargo zigbuild --locked --release --lib --bin fuzzymoor --target "$LINUX_TARGET.$GLIBC_FLOOR" &&
+    cargo zigbuild --locked --release -p aqwa-harness --bin aqwa-harness --target "$LINUX_TARGET.$GLIBC_FLOOR" &&
+    test -f "$SO" && test -x "$LINUX_EXE" && ls -l "$SO" "$LINUX_EXE" "$LINUX_HARNESS"
 }
 if [ $reuse = 0 ]; then
   check build-dll bash ci/windows.sh --build-only
@@ -79,11 +100,12 @@ if [ $reuse = 0 ]; then
 fi
 have_artifacts() {
   local f ok=0
-  for f in "$DLL" "$EXE" "$SO" "$REF_SO" include/user_force.h docs/aqwa-install.md docs/plugin.md; do
+  for f in "$DLL" "$EXE" "$SO" "$LINUX_EXE" "$REF_SO" include/user_force.h docs/aqwa-install.md docs/plugin.md LICENSE; do
     [ -f "$f" ] || { echo "missing: $f"; ok=1; }
   done
   compgen -G 'fis/*.fis' >/dev/null || { echo "no fis/*.fis"; ok=1; }
   compgen -G 'fis/*.json' >/dev/null || { echo "no fis/*.json"; ok=1; }
+  compgen -G 'fis/aqwa/*.dat' >/dev/null || { echo "no fis/aqwa/*.dat"; ok=1; }
   return $ok
 }
 check artifacts have_artifacts || finish
@@ -138,39 +160,124 @@ docs_in_sync() {
 }
 check docs-in-sync docs_in_sync
 
-assemble() {
-  rm -rf "$DIST" && mkdir -p "$DIST/include" "$DIST/fis" || return 1
-  cp "$DLL" "$EXE" "$SO" "$DIST/" && cp include/*.h "$DIST/include/" &&
-    cp fis/*.fis fis/*.json "$DIST/fis/" && cp docs/aqwa-install.md "$DIST/INSTALL-AQWA.md" &&
-    cp docs/plugin.md "$DIST/plugin.md" || return 1
+# Name, version, licence and repository of every crate compiled into what ships (normal
+# dependencies of the plugin, fuzzymoor and the harness, every target platform).
+third_party() {
+  echo "Third-party crates compiled into this package (name version, licence, repository)."
+  echo "Generated by ci/package.sh from Cargo.lock with cargo tree -e normal."
+  echo
+  cargo tree --locked --offline -e normal --target all --prefix none -p fuzzymoor -p aqwa-harness \
+      --format '{p} | {l} | {r}' 2>/dev/null |
+    grep -v '(/' | grep -v '^fuzzymoor \|^aqwa-harness ' | sed 's/ (\*)$//' | LC_ALL=C sort -u
+}
+
+# One package folder: $1 folder, then the platform's files (plugin, executables).
+stage_common() {
+  local dir=$1
+  mkdir -p "$dir/include" "$dir/fis/aqwa" &&
+    cp include/*.h "$dir/include/" &&
+    cp fis/*.fis fis/*.json "$dir/fis/" && cp fis/aqwa/*.dat "$dir/fis/aqwa/" &&
+    cp docs/aqwa-install.md "$dir/INSTALL-AQWA.md" && cp docs/plugin.md "$dir/plugin.md" &&
+    cp LICENSE "$dir/LICENSE" && cp "$STAGE/THIRD-PARTY.txt" "$dir/THIRD-PARTY.txt" || return 1
   # Log files of earlier local runs may sit in fis/; they never belong in the package.
-  rm -f "$DIST"/fis/*.events.log "$DIST"/fis/*.csv
-  local version commit
-  version=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1)
+  rm -f "$dir"/fis/*.events.log "$dir"/fis/*.csv
+}
+
+buildinfo() {
+  local commit
   commit=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
   git diff --quiet HEAD -- src include fis Cargo.toml Cargo.lock 2>/dev/null || commit="$commit+modified"
-  {
-    echo "fuzzymoor $version"
-    echo "commit:   $commit"
-    echo "built:    $(date -u +%Y-%m-%dT%H:%M:%SZ)"
-    echo "windows:  user_force64.dll, x86_64-pc-windows-gnu, $(/usr/bin/rustc --version 2>/dev/null), MinGW-w64 $(x86_64-w64-mingw32-gcc -dumpversion 2>/dev/null)"
-    echo "linux:    libuser_force64.so, $LINUX_TARGET, glibc >= $GLIBC_FLOOR, $(rustc --version), $(cargo-zigbuild --version 2>/dev/null || echo cargo-zigbuild)"
-    echo "profile:  release (panic = unwind; panics are caught and reported as ERRORFLAG 900)"
-  } > "$DIST/BUILDINFO.txt"
-  (cd "$DIST" && find . -type f ! -name SHA256SUMS | sed 's|^\./||' | LC_ALL=C sort | xargs sha256sum > SHA256SUMS)
+  echo "fuzzymoor $VERSION"
+  echo "commit:   $commit"
+  echo "built:    $(date -u +%Y-%m-%dT%H:%M:%SZ)"
+  case $1 in
+    windows) echo "windows:  user_force64.dll, fuzzymoor.exe, x86_64-pc-windows-gnu, $(/usr/bin/rustc --version 2>/dev/null), MinGW-w64 $(x86_64-w64-mingw32-gcc -dumpversion 2>/dev/null)" ;;
+    linux)   echo "linux:    libuser_force64.so, fuzzymoor, $LINUX_TARGET, glibc >= $GLIBC_FLOOR, $(rustc --version), $(cargo-zigbuild --version 2>/dev/null || echo cargo-zigbuild)" ;;
+  esac
+  echo "profile:  release (panic = unwind; panics are caught and reported as ERRORFLAG 900)"
+}
+
+sums() { (cd "$1" && find . -type f ! -name SHA256SUMS | sed 's|^\./||' | LC_ALL=C sort | xargs sha256sum > SHA256SUMS); }
+
+assemble() {
+  rm -rf "$DIST" "$STAGE" && mkdir -p "$DIST" "$STAGE" || return 1
+  third_party > "$STAGE/THIRD-PARTY.txt" && [ "$(grep -c ' | ' "$STAGE/THIRD-PARTY.txt")" -gt 10 ] ||
+    { echo "THIRD-PARTY.txt: no crate list from cargo tree"; return 1; }
+  local w=$STAGE/$WIN_NAME l=$STAGE/$LINUX_NAME
+  stage_common "$w" && cp "$DLL" "$EXE" "$w/" || return 1
+  [ -f "$WIN_HARNESS" ] && cp "$WIN_HARNESS" "$w/"
+  stage_common "$l" && cp "$SO" "$LINUX_EXE" "$l/" || return 1
+  [ -x "$LINUX_HARNESS" ] && cp "$LINUX_HARNESS" "$l/"
+  buildinfo windows > "$w/BUILDINFO.txt" && buildinfo linux > "$l/BUILDINFO.txt" &&
+    sums "$w" && sums "$l" &&
+    (cd "$STAGE" && zip -qr -X "$DIST/$WIN_NAME.zip" "$WIN_NAME" &&
+       tar --sort=name --owner=0 --group=0 --numeric-owner -czf "$DIST/$LINUX_NAME.tar.gz" "$LINUX_NAME")
 }
 check assemble assemble || finish
 
-# What ships is what was checked: the DLL in dist/ exports only USER_FORCE, and the test-only
-# ProcessPrng stub of ci/windows.sh is not in the package.
+# What ships is what was checked: each archive unpacks into a clean folder whose DLL exports
+# only USER_FORCE, whose .so exports USER_FORCE, whose SHA256SUMS hold, and where the test-only
+# ProcessPrng stub of ci/windows.sh is absent; then fuzzymoor validate runs from the unpacked
+# folder on both sample decks (the Windows one under Wine).
+UNPACK=$TGT/package-unpacked
+unpack() {
+  rm -rf "$UNPACK" && mkdir -p "$UNPACK/windows" "$UNPACK/linux" &&
+    (cd "$UNPACK/windows" && unzip -q "$DIST/$WIN_NAME.zip") &&
+    (cd "$UNPACK/linux" && tar -xzf "$DIST/$LINUX_NAME.tar.gz")
+}
+check unpack unpack || finish
 dist_ok() {
-  local names
-  names=$(x86_64-w64-mingw32-objdump -p "$DIST/user_force64.dll" | sed -n '/\[Ordinal\/Name Pointer\] Table/,/^$/p' | sed -n 's/^\s*\[ *[0-9]*\] //p')
+  local names w=$UNPACK/windows/$WIN_NAME l=$UNPACK/linux/$LINUX_NAME
+  names=$(x86_64-w64-mingw32-objdump -p "$w/user_force64.dll" | sed -n '/\[Ordinal\/Name Pointer\] Table/,/^$/p' | sed -n 's/^\s*\[ *[0-9]*\] //p')
   [ "$names" = "USER_FORCE" ] || { echo "dist DLL exports: $names"; return 1; }
-  grep -qw USER_FORCE <<<"$(nm -D --defined-only "$DIST/libuser_force64.so")" || { echo "dist .so lacks USER_FORCE"; return 1; }
-  [ -z "$(find "$DIST" -iname 'bcryptprimitives*')" ] || { echo "test-only stub in dist/"; return 1; }
-  (cd "$DIST" && sha256sum --quiet -c SHA256SUMS)
+  grep -qw USER_FORCE <<<"$(nm -D --defined-only "$l/libuser_force64.so")" || { echo "dist .so lacks USER_FORCE"; return 1; }
+  [ -z "$(find "$UNPACK" -iname 'bcryptprimitives*')" ] || { echo "test-only stub in the package"; return 1; }
+  for f in LICENSE THIRD-PARTY.txt BUILDINFO.txt INSTALL-AQWA.md plugin.md include/user_force.h fis/aqwa/lng_berth_fdll.dat fis/aqwa/lng_berth_sufc.dat; do
+    [ -f "$w/$f" ] && [ -f "$l/$f" ] || { echo "missing in a package: $f"; return 1; }
+  done
+  (cd "$w" && sha256sum --quiet -c SHA256SUMS) && (cd "$l" && sha256sum --quiet -c SHA256SUMS)
 }
 check dist-contents dist_ok
-(cd "$DIST" && find . -type f | LC_ALL=C sort | xargs ls -l | awk '{printf "  %10d  %s\n", $5, $9}')
+
+# `fuzzymoor validate` from the unpacked Linux folder: exit 0 and "valid" for both decks.
+validate_linux() {
+  local d
+  for d in lng_berth_fdll lng_berth_sufc; do
+    (cd "$UNPACK/linux/$LINUX_NAME" && env -u FUZZYMOOR_CONFIG -u FUZZYMOOR_LOG_DIR \
+       ./fuzzymoor validate fis/lng_berth.json --dat "fis/aqwa/$d.dat" > "$UNPACK/validate-linux-$d.txt") ||
+      { cat "$UNPACK/validate-linux-$d.txt"; return 1; }
+    tail -1 "$UNPACK/validate-linux-$d.txt" | grep -q '^valid: 0 problem' || return 1
+  done
+  tail -1 "$UNPACK/validate-linux-lng_berth_fdll.txt"
+}
+check validate-linux validate_linux
+
+# The same under Wine with fuzzymoor.exe from the unpacked zip, in ci/windows.sh's Wine prefix
+# (Wine 8 needs that prefix's test-only ProcessPrng stub to run Rust programs; the package does
+# not ship it).
+validate_wine() {
+  export WINEPREFIX=$TGT/wineprefix WINEARCH=win64 WINEDEBUG=-all WINEDLLOVERRIDES="mscoree=;mshtml="
+  [ -f "$WINEPREFIX/system.reg" ] || { echo "no Wine prefix: run bash ci/windows.sh first"; return 1; }
+  local d
+  for d in lng_berth_fdll lng_berth_sufc; do
+    (cd "$UNPACK/windows/$WIN_NAME" && env -u DISPLAY -u WAYLAND_DISPLAY -u FUZZYMOOR_CONFIG -u FUZZYMOOR_LOG_DIR \
+       timeout 300 wine ./fuzzymoor.exe validate 'fis\lng_berth.json' --dat "fis\\aqwa\\$d.dat" </dev/null \
+       > "$UNPACK/validate-wine-$d.txt") || { cat "$UNPACK/validate-wine-$d.txt"; return 1; }
+    tr -d '\r' < "$UNPACK/validate-wine-$d.txt" | tail -1 | grep -q '^valid: 0 problem' || return 1
+  done
+  tr -d '\r' < "$UNPACK/validate-wine-lng_berth_fdll.txt" | tail -1
+}
+check validate-wine validate_wine
+
+# A 60 s harness case with the unpacked Linux harness, which loads the unpacked .so and fis/
+# from its own folder (the Windows harness under Wine needs aqwa-harness.exe, not yet built).
+harness_linux() {
+  local l=$UNPACK/linux/$LINUX_NAME
+  [ -x "$l/aqwa-harness" ] || { echo "the Linux package has no aqwa-harness"; return 1; }
+  (cd "$l" && env -u FUZZYMOOR_CONFIG -u FUZZYMOOR_LOG_DIR timeout 600 ./aqwa-harness run \
+     --duration 60 --transient 10 --modes passive,active --sea-state 0 --out "$UNPACK/harness-out") &&
+    [ -f "$UNPACK/harness-out/summary.json" ]
+}
+check harness-linux-60s harness_linux
+for f in "$DIST"/*; do printf '  %10d  %s\n' "$(stat -c %s "$f")" "${f#"$ROOT"/}"; done
 finish

@@ -11,6 +11,10 @@
 fn readme_and_cli_examples_print_what_they_show() {
     trycmd::TestCases::new()
         .register_bin("fis", std::path::Path::new(env!("CARGO_BIN_EXE_fis")))
+        .register_bin(
+            "fuzzymoor",
+            std::path::Path::new(env!("CARGO_BIN_EXE_fuzzymoor")),
+        )
         .case("README.md")
         .case("docs/cli.md");
 }

@@ -6,7 +6,7 @@
 //!   exists; `*` and `<placeholder>` match any name; `{`, `…` and `...` inside a path are errors;
 //! * every file name in backticks with a source or data extension exists somewhere in the
 //!   repository, unless it is a placeholder (`MODEL.fis`) or listed in [`NOT_IN_REPO`];
-//! * every `fis <command>` and `aqwa-harness <command>` is a real subcommand, and every
+//! * every `fis <command>`, `fuzzymoor <command>` and `aqwa-harness <command>` is a real subcommand, and every
 //!   `--option` after it is one that command accepts (`fis COMMAND --help`; the harness's clap
 //!   definitions);
 //! * every relative Markdown link points to an existing file, and its `#anchor` to a heading;
@@ -97,6 +97,7 @@ struct Context {
     generated: Vec<String>,
     fis: Cli,
     harness: Cli,
+    fuzzymoor: Cli,
 }
 
 /// `--long` options in a help text.
@@ -139,6 +140,41 @@ fn fis_cli() -> Cli {
             .insert(c.clone(), help_options(&run(&[&c, "--help"])));
     }
     cli.commands.insert("help".into());
+    cli
+}
+
+/// The `fuzzymoor` command line, read from its own clap `--help` texts (`Commands:` list).
+fn fuzzymoor_cli() -> Cli {
+    let run = |args: &[&str]| -> String {
+        let out = Command::new(env!("CARGO_BIN_EXE_fuzzymoor"))
+            .args(args)
+            .output()
+            .expect("fuzzymoor runs");
+        assert!(out.status.success(), "fuzzymoor {args:?} failed");
+        String::from_utf8(out.stdout).expect("UTF-8 help")
+    };
+    let top = run(&["--help"]);
+    let mut cli = Cli::default();
+    let mut in_commands = false;
+    for line in top.lines() {
+        if line.starts_with("Commands:") {
+            in_commands = true;
+        } else if in_commands && line.starts_with("  ") {
+            if let Some(name) = line.split_whitespace().next() {
+                cli.commands.insert(name.to_string());
+            }
+        } else {
+            in_commands = false;
+        }
+    }
+    assert!(
+        cli.commands.contains("validate"),
+        "no validate in `fuzzymoor --help`"
+    );
+    for c in cli.commands.clone() {
+        cli.options
+            .insert(c.clone(), help_options(&run(&[&c, "--help"])));
+    }
     cli
 }
 
@@ -246,6 +282,7 @@ impl Context {
             }
         }
         let harness = harness_cli(&root);
+        let fuzzymoor = fuzzymoor_cli();
         let generated = std::fs::read_to_string(root.join(".gitignore"))
             .unwrap_or_default()
             .lines()
@@ -258,6 +295,7 @@ impl Context {
             generated,
             fis: fis_cli(),
             harness,
+            fuzzymoor,
         }
     }
 }
@@ -569,6 +607,7 @@ impl Context {
             let cli = match program {
                 "fis" => &self.fis,
                 "aqwa-harness" => &self.harness,
+                "fuzzymoor" | "fuzzymoor.exe" => &self.fuzzymoor,
                 _ => continue,
             };
             // `cargo run ... -p aqwa-harness -- run` and `--bin fis -- bench`: skip one `--`.

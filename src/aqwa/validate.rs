@@ -97,11 +97,11 @@ fn dll_search(opts: &Options) -> ConfigSearch {
             .filter(|p| !p.as_os_str().is_empty())
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
         s.working_dir = Some(dir);
-        s.args = vec![
-            "aqwa".into(),
-            "/nowind".into(),
-            dat.clone().into_os_string(),
-        ];
+        // AQWA is started in the deck's folder with the deck's name: `aqwa /nowind RUN.DAT`.
+        let name = dat
+            .file_name()
+            .map_or_else(|| dat.clone().into_os_string(), Into::into);
+        s.args = vec!["aqwa".into(), "/nowind".into(), name];
     }
     s
 }

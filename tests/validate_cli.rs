@@ -86,7 +86,11 @@ fn check_columns(text: &str) -> Result<usize, String> {
             }
             continue;
         }
-        if cols(&line, 1, 4).trim().is_empty() && cols(&line, 7, 10).trim().is_empty() {
+        let blank_keyword = cols(&line, 7, 10).trim().is_empty();
+        if cols(&line, 1, 4).trim().is_empty()
+            && blank_keyword
+            && cols(&line, 11, 11).chars().all(|c| c.is_ascii_uppercase())
+        {
             let kw = cols(&line, 11, 14);
             if kw.len() != 4
                 || !kw.chars().all(|c| c.is_ascii_alphanumeric())
@@ -101,11 +105,14 @@ fn check_columns(text: &str) -> Result<usize, String> {
         }
         let kw = cols(&line, 7, 10);
         let ok = match kw.as_str() {
+            // Deck 3 material record: group number in 16-20, mass in 21-30.
+            "    " => int(&cols(&line, 16, 20)) && real(&cols(&line, 21, 30)),
             "NOD5" | "CPDB" => cols(&line, 11, 80).trim().is_empty(),
             "STRC" => int(&cols(&line, 11, 20)),
             "PMAS" if line.contains('(') => cols(&line, 16, 20).trim().parse::<u32>().is_ok(),
+            // Deck 4 geometry: group number in 16-20, the 6 inertia terms from 21.
             "PMAS" => {
-                int(&cols(&line, 11, 15))
+                int(&cols(&line, 16, 20))
                     && (0..6).all(|i| real(&cols(&line, 21 + 10 * i, 30 + 10 * i)))
             }
             "DPTH" | "DENS" | "ACCG" => real(&cols(&line, 11, 20)),
@@ -155,7 +162,11 @@ fn every_record_of_the_sample_decks_is_in_the_manuals_columns() {
         let n = check_columns(&text).unwrap_or_else(|e| panic!("{d}: {e}"));
         assert!(n > 40, "{d}: only {n} records checked");
         // The checker catches a shifted field.
-        let shifted = text.replace("      TIME     24001", "      TIME    24001 ");
+        let shifted = text.replace(
+            "      TIME     24001       0.1",
+            "      TIME      24001      0.1",
+        );
+        assert_ne!(shifted, text);
         assert!(
             check_columns(&shifted).is_err(),
             "{d}: shifted TIME accepted"

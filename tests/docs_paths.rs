@@ -172,8 +172,10 @@ fn fuzzymoor_cli() -> Cli {
         "no validate in `fuzzymoor --help`"
     );
     for c in cli.commands.clone() {
-        cli.options
-            .insert(c.clone(), help_options(&run(&[&c, "--help"])));
+        if c != "help" {
+            cli.options
+                .insert(c.clone(), help_options(&run(&[&c, "--help"])));
+        }
     }
     cli
 }

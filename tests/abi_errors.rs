@@ -263,7 +263,8 @@ fn configuration_failures() {
     c.r_control[4] = f32::NAN;
     assert_eq!(c.run(), 303);
     assert!(fallback_last(&fb).contains("E303: R_CONTROL(5) is not finite (NaN)"));
-    // Log folder that cannot be created (a path below a regular file).
+    // Log folder that cannot be created (a path below a regular file): not an error while a
+    // fallback folder works; the logs go to the configuration's folder (`d`).
     let blocker = d.join("file");
     std::fs::write(&blocker, "x").unwrap();
     let text = std::fs::read_to_string(&cfg).unwrap().replace(
@@ -278,7 +279,17 @@ fn configuration_failures() {
         std::fs::create_dir_all(&cwd).unwrap();
         let _cwd = CwdGuard::enter(&cwd);
         remove_env("FUZZYMOOR_LOG_DIR");
-        mode0_fails(&cwd, &cfg, 401, "log file error");
+        let c = mode0(&cfg);
+        assert_eq!(c.errorflag, 0, "{}", fallback_last(&cwd));
+        let ev = std::fs::read_to_string(newest(&d, ".events.log").unwrap()).unwrap();
+        assert!(
+            ev.contains(&format!(
+                "WARNING log folder unusable ({}/sub: ",
+                blocker.display()
+            )),
+            "{ev}"
+        );
+        finish();
     }
     set_env("FUZZYMOOR_LOG_DIR", &d);
     // Timestep at MODE 0.

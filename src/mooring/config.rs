@@ -30,6 +30,12 @@ pub const CONFIG_ENV: &str = "FUZZYMOOR_CONFIG";
 pub const LOG_DIR_ENV: &str = "FUZZYMOOR_LOG_DIR";
 /// Largest number of drive legs per platform (fixed-size buffers keep MODE 1 allocation-free).
 pub const MAX_LEGS: usize = 12;
+/// Largest magnitude of a pad or joint coordinate (m): 100 km holds any real model, so a larger
+/// value means wrong units.
+pub const MAX_COORDINATE: f64 = 1.0e5;
+/// Largest platform dimension (m): `height`, the joint-circle radii, `stroke_limit`, and every
+/// leg length. A platform leg of a kilometre means wrong units or joints.
+pub const MAX_PLATFORM_SIZE: f64 = 1.0e3;
 
 /// Where the configuration search looks. [`ConfigSearch::from_process`] fills it from the
 /// running process; tests build it by hand.
@@ -749,6 +755,58 @@ fn normalise(a: [f64; 3]) -> [f64; 3] {
     [a[0] / l, a[1] / l, a[2] / l]
 }
 
+/// A length in an error message: plain decimals up to a million, scientific notation above
+/// (`1e300`, not a 301-digit number).
+pub struct Metres(pub f64);
+
+impl std::fmt::Display for Metres {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.0.abs() < 1e6 {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
+/// A finite number > 0 at `key`.
+fn positive(path: &Path, key: &str, v: f64) -> Result<(), CoreError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(CoreError::ConfigInvalid {
+            path: path.to_path_buf(),
+            key: key.into(),
+            message: format!("must be a finite number > 0, got {v}"),
+        })
+    }
+}
+
+/// A finite number >= 0 at `key`.
+fn non_negative(path: &Path, key: &str, v: f64) -> Result<(), CoreError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(CoreError::ConfigInvalid {
+            path: path.to_path_buf(),
+            key: key.into(),
+            message: format!("must be a finite number >= 0, got {v}"),
+        })
+    }
+}
+
+/// Adds the platform's name to a validation error of one of its keys.
+fn name_platform(e: CoreError, name: &str) -> CoreError {
+    match e {
+        CoreError::ConfigInvalid { path, key, message } => CoreError::ConfigInvalid {
+            path,
+            key,
+            message: format!("{message} (platform '{name}')"),
+        },
+        other => other,
+    }
+}
+
 impl Config {
     /// Checks every value against its documented range.
     ///
@@ -760,26 +818,8 @@ impl Config {
             key,
             message,
         };
-        let pos = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(
-                    key.into(),
-                    format!("must be a finite number > 0, got {v}"),
-                ))
-            }
-        };
-        let nonneg = |key: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(bad(
-                    key.into(),
-                    format!("must be a finite number >= 0, got {v}"),
-                ))
-            }
-        };
+        let pos = |key: &str, v: f64| positive(path, key, v);
+        let nonneg = |key: &str, v: f64| non_negative(path, key, v);
         let unit = |key: &str, v: f64| {
             if (0.0..=1.0).contains(&v) {
                 Ok(())
@@ -843,93 +883,178 @@ impl Config {
             ));
         }
         for (i, p) in self.platforms.iter().enumerate() {
-            let k = |s: &str| format!("platforms[{i}].{s}");
-            if p.structure < 1 {
-                return Err(bad(
-                    k("structure"),
-                    format!("must be >= 1, got {}", p.structure),
-                ));
+            self.validate_platform(i, p, path)
+                .map_err(|e| name_platform(e, &p.name))?;
+        }
+        Ok(())
+    }
+
+    /// Checks platform `i` of the configuration at `path` (geometry first: a platform whose
+    /// derived joints or leg lengths are not finite and sane is refused here, before any step).
+    fn validate_platform(
+        &self,
+        i: usize,
+        p: &PlatformConfig,
+        path: &Path,
+    ) -> Result<(), CoreError> {
+        let k = |s: &str| format!("platforms[{i}].{s}");
+        let bad = |key: String, message: String| CoreError::ConfigInvalid {
+            path: path.to_path_buf(),
+            key,
+            message,
+        };
+        let pos = |key: &str, v: f64| positive(path, key, v);
+        let nonneg = |key: &str, v: f64| non_negative(path, key, v);
+        let size = |key: &str, v: f64| {
+            if v <= MAX_PLATFORM_SIZE {
+                Ok(())
+            } else {
+                Err(bad(
+                    key.into(),
+                    format!(
+                        "{} m is above {MAX_PLATFORM_SIZE} m: wrong units?",
+                        Metres(v)
+                    ),
+                ))
             }
-            for (name, v) in [("pad_centre", p.pad_centre), ("pad_normal", p.pad_normal)] {
-                if v.iter().any(|x| !x.is_finite()) {
-                    return Err(bad(k(name), "must be finite".into()));
+        };
+        let coordinates = |key: &str, v: &[f64; 3]| {
+            if v.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE) {
+                Ok(())
+            } else {
+                Err(bad(
+                    key.into(),
+                    format!(
+                        "coordinates must be finite and within ±{MAX_COORDINATE} m, got {v:?}: wrong units?"
+                    ),
+                ))
+            }
+        };
+        if p.structure < 1 {
+            return Err(bad(
+                k("structure"),
+                format!("must be >= 1, got {}", p.structure),
+            ));
+        }
+        for (name, v) in [("pad_centre", p.pad_centre), ("pad_normal", p.pad_normal)] {
+            if v.iter().any(|x| !x.is_finite()) {
+                return Err(bad(k(name), "must be finite".into()));
+            }
+        }
+        coordinates(&k("pad_centre"), &p.pad_centre)?;
+        let n = norm(p.pad_normal);
+        if !n.is_finite() {
+            return Err(bad(
+                k("pad_normal"),
+                format!(
+                    "its length overflows ({:?}): give a direction such as a unit vector",
+                    p.pad_normal
+                ),
+            ));
+        }
+        if n < 1e-9 {
+            return Err(bad(k("pad_normal"), "must be a non-zero vector".into()));
+        }
+        match (&p.pad_joints, &p.base_joints) {
+            (None, None) => {
+                for (key, v) in [
+                    ("height", p.height),
+                    ("pad_radius", p.pad_radius),
+                    ("base_radius", p.base_radius),
+                ] {
+                    pos(&k(key), v)?;
+                    size(&k(key), v)?;
+                }
+                nonneg(&k("pad_spread_deg"), p.pad_spread_deg)?;
+                nonneg(&k("base_spread_deg"), p.base_spread_deg)?;
+                if p.pad_spread_deg >= 120.0 || p.base_spread_deg >= 120.0 {
+                    return Err(bad(k("pad_spread_deg"), "spreads must be < 120°".into()));
                 }
             }
-            if norm(p.pad_normal) < 1e-9 {
-                return Err(bad(k("pad_normal"), "must be a non-zero vector".into()));
-            }
-            match (&p.pad_joints, &p.base_joints) {
-                (None, None) => {
-                    pos(&k("height"), p.height)?;
-                    pos(&k("pad_radius"), p.pad_radius)?;
-                    pos(&k("base_radius"), p.base_radius)?;
-                    nonneg(&k("pad_spread_deg"), p.pad_spread_deg)?;
-                    nonneg(&k("base_spread_deg"), p.base_spread_deg)?;
-                    if p.pad_spread_deg >= 120.0 || p.base_spread_deg >= 120.0 {
-                        return Err(bad(k("pad_spread_deg"), "spreads must be < 120°".into()));
-                    }
-                }
-                (Some(pj), Some(bj)) => {
-                    if pj.len() != bj.len() || pj.is_empty() || pj.len() > MAX_LEGS {
-                        return Err(bad(
-                            k("pad_joints"),
-                            format!(
-                                "pad_joints ({}) and base_joints ({}) need the same length in 1..={MAX_LEGS}",
-                                pj.len(),
-                                bj.len()
-                            ),
-                        ));
-                    }
-                    if pj.iter().chain(bj.iter()).flatten().any(|x| !x.is_finite()) {
-                        return Err(bad(
-                            k("pad_joints"),
-                            "joint coordinates must be finite".into(),
-                        ));
-                    }
-                }
-                _ => {
+            (Some(pj), Some(bj)) => {
+                if pj.len() != bj.len() || pj.is_empty() || pj.len() > MAX_LEGS {
                     return Err(bad(
                         k("pad_joints"),
-                        "give both pad_joints and base_joints, or neither".into(),
+                        format!(
+                            "pad_joints ({}) and base_joints ({}) need the same length in 1..={MAX_LEGS}",
+                            pj.len(),
+                            bj.len()
+                        ),
                     ));
                 }
-            }
-            for (j, (pj, bj)) in p.joints().iter().enumerate() {
-                let d = [bj[0] - pj[0], bj[1] - pj[1], bj[2] - pj[2]];
-                if norm(d) < 1e-3 {
+                if pj.iter().chain(bj.iter()).flatten().any(|x| !x.is_finite()) {
                     return Err(bad(
-                        k(&format!("leg {}", j + 1)),
-                        "pad and base joints coincide (leg length < 1 mm)".into(),
+                        k("pad_joints"),
+                        "joint coordinates must be finite".into(),
                     ));
                 }
+                for (key, joints) in [("pad_joints", pj), ("base_joints", bj)] {
+                    for (j, x) in joints.iter().enumerate() {
+                        coordinates(&k(&format!("{key}[{j}]")), x)?;
+                    }
+                }
             }
-            pos(&k("stroke_limit"), p.stroke_limit)?;
-            pos(&k("leg_capacity"), p.leg_capacity)?;
-            pos(&k("push_capacity"), p.push_capacity())?;
-            pos(&k("pull_capacity"), p.pull_capacity())?;
-            if let Some(es) = &p.end_stop {
-                pos(&k("end_stop.stiffness"), es.stiffness)?;
-                nonneg(&k("end_stop.damping"), es.damping)?;
+            _ => {
+                return Err(bad(
+                    k("pad_joints"),
+                    "give both pad_joints and base_joints, or neither".into(),
+                ));
             }
-            if !p.preload.is_finite() {
-                return Err(bad(k("preload"), "must be finite".into()));
+        }
+        // The derived hexapod: every joint and leg length must come out finite and sane.
+        for (j, (pj, bj)) in p.joints().iter().enumerate() {
+            let leg = k(&format!("leg {}", j + 1));
+            if pj.iter().chain(bj).any(|x| !x.is_finite()) {
+                return Err(bad(
+                    leg,
+                    format!("the generated joints are not finite (pad {pj:?}, base {bj:?})"),
+                ));
             }
-            if let Some(a) = p.pad.radius {
-                pos(&k("pad.radius"), a)?;
+            let d = [bj[0] - pj[0], bj[1] - pj[1], bj[2] - pj[2]];
+            let length = norm(d);
+            if !(length >= 1e-3) {
+                return Err(bad(
+                    leg,
+                    "pad and base joints coincide (leg length < 1 mm)".into(),
+                ));
             }
-            nonneg(&k("friction.force"), p.friction.force)?;
-            pos(&k("friction.velocity"), p.friction.velocity)?;
-            pos(&k("pad.normal_capacity"), p.pad.normal_capacity)?;
-            pos(&k("pad.friction_coefficient"), p.pad.friction_coefficient)?;
-            if !p.pad.reattach_delay.is_finite() {
-                return Err(bad(k("pad.reattach_delay"), "must be finite".into()));
+            if !(length <= MAX_PLATFORM_SIZE) {
+                return Err(bad(
+                    leg,
+                    format!(
+                        "leg length {} m is above {MAX_PLATFORM_SIZE} m: wrong units or joints?",
+                        Metres(length)
+                    ),
+                ));
             }
-            nonneg(&k("moving_mass"), p.moving_mass)?;
-            if let Some(b) = p.balance_pose
-                && b.iter().any(|x| !x.is_finite())
-            {
-                return Err(bad(k("balance_pose"), "must be finite".into()));
-            }
+        }
+        pos(&k("stroke_limit"), p.stroke_limit)?;
+        size(&k("stroke_limit"), p.stroke_limit)?;
+        pos(&k("leg_capacity"), p.leg_capacity)?;
+        pos(&k("push_capacity"), p.push_capacity())?;
+        pos(&k("pull_capacity"), p.pull_capacity())?;
+        if let Some(es) = &p.end_stop {
+            pos(&k("end_stop.stiffness"), es.stiffness)?;
+            nonneg(&k("end_stop.damping"), es.damping)?;
+        }
+        if !p.preload.is_finite() {
+            return Err(bad(k("preload"), "must be finite".into()));
+        }
+        if let Some(a) = p.pad.radius {
+            pos(&k("pad.radius"), a)?;
+        }
+        nonneg(&k("friction.force"), p.friction.force)?;
+        pos(&k("friction.velocity"), p.friction.velocity)?;
+        pos(&k("pad.normal_capacity"), p.pad.normal_capacity)?;
+        pos(&k("pad.friction_coefficient"), p.pad.friction_coefficient)?;
+        if !p.pad.reattach_delay.is_finite() {
+            return Err(bad(k("pad.reattach_delay"), "must be finite".into()));
+        }
+        nonneg(&k("moving_mass"), p.moving_mass)?;
+        if let Some(b) = p.balance_pose
+            && b.iter().any(|x| !x.is_finite())
+        {
+            return Err(bad(k("balance_pose"), "must be finite".into()));
         }
         Ok(())
     }
@@ -983,6 +1108,79 @@ mod tests {
             LoadedConfig::parse(&text, Path::new("c.json"), ConfigSource::Explicit).unwrap_err();
         assert!(e.to_string().contains("platforms[0].stroke_limit"), "{e}");
         assert!(matches!(e, CoreError::ConfigInvalid { .. }), "{e:?}");
+    }
+
+    /// The validation error of [`MIN`] with `extra` added to its platform.
+    fn platform_error(extra: &str) -> String {
+        let text = MIN.replace(
+            "\"pad_normal\":[0,1,0]",
+            &format!("\"pad_normal\":[0,1,0],{extra}"),
+        );
+        let e = LoadedConfig::parse(&text, Path::new("c.json"), ConfigSource::Explicit)
+            .expect_err(extra);
+        assert!(matches!(e, CoreError::ConfigInvalid { .. }), "{e:?}");
+        e.to_string()
+    }
+
+    #[test]
+    fn absurd_geometry_is_refused_naming_the_field_and_the_platform() {
+        for (extra, needle) in [
+            (
+                "\"height\":1e300",
+                "platforms[0].height: 1e300 m is above 1000 m",
+            ),
+            (
+                "\"pad_radius\":5e3",
+                "platforms[0].pad_radius: 5000 m is above",
+            ),
+            ("\"base_radius\":1e308", "platforms[0].base_radius"),
+            ("\"stroke_limit\":1e9", "platforms[0].stroke_limit"),
+        ] {
+            let e = platform_error(extra);
+            assert!(
+                e.contains(needle) && e.ends_with("(platform '#1')"),
+                "{extra}: {e}"
+            );
+        }
+        let text = MIN.replace("[0,25,3]", "[1e300,25,3]");
+        let e = LoadedConfig::parse(&text, Path::new("c.json"), ConfigSource::Explicit)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("platforms[0].pad_centre: coordinates must be finite and within"),
+            "{e}"
+        );
+        // A normal whose length overflows gave NaN joints (and a non-finite force every step).
+        let text = MIN.replace("[0,1,0]", "[1e300,1e300,0]");
+        let e = LoadedConfig::parse(&text, Path::new("c.json"), ConfigSource::Explicit)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("platforms[0].pad_normal: its length overflows") && e.contains("'#1'"),
+            "{e}"
+        );
+        // A large but representable normal is still a direction.
+        let text = MIN.replace("[0,1,0]", "[0,1e150,0]");
+        let c = LoadedConfig::parse(&text, Path::new("c.json"), ConfigSource::Explicit).unwrap();
+        assert!(
+            c.config.platforms[0]
+                .joints()
+                .iter()
+                .flat_map(|(p, b)| p.iter().chain(b))
+                .all(|x| x.is_finite())
+        );
+        let joints = "\"pad_joints\":[[0,25,3]],\"base_joints\":[[0,2e3,3]]";
+        let e = platform_error(joints);
+        assert!(
+            e.contains("platforms[0].leg 1: leg length 1975 m is above 1000 m"),
+            "{e}"
+        );
+        let joints = "\"pad_joints\":[[0,25,3]],\"base_joints\":[[0,1e6,3]]";
+        let e = platform_error(joints);
+        assert!(
+            e.contains("platforms[0].base_joints[0]: coordinates must be"),
+            "{e}"
+        );
     }
 
     #[test]

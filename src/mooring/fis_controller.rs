@@ -4,8 +4,11 @@ use super::config::{ControllerConfig, OutputScaling};
 use super::controller::{CoefficientController, normalise};
 use super::error::CoreError;
 use super::math::Real;
+use std::path::{Path, PathBuf};
 
 /// A Mamdani/Sugeno `.fis` evaluated by the crate's engine ([`crate::fis::Evaluator`]).
+/// A clone is an independent controller of the same parsed file (see [`FisCache`]).
+#[derive(Clone)]
 pub struct FisController {
     evaluator: crate::fis::Evaluator,
     inputs: Vec<Real>,
@@ -37,7 +40,7 @@ impl FisController {
     ///
     /// # Errors
     /// [`CoreError::FisLoad`] (engine message "ORIGIN:LINE: cause"), [`CoreError::FisShape`].
-    pub fn load(path: &std::path::Path, cfg: &ControllerConfig) -> Result<Self, CoreError> {
+    pub fn load(path: &Path, cfg: &ControllerConfig) -> Result<Self, CoreError> {
         // A FIFO, device or directory is refused before the engine opens it (it would block
         // or never end).
         super::files::check_regular(path).map_err(|e| CoreError::FisLoad {
@@ -160,6 +163,51 @@ impl FisController {
     }
 }
 
+/// The `.fis` controllers of one load (one [`ControllerConfig`]): each file is read, parsed
+/// and scaled once, keyed by its canonical path, and every platform naming it gets a clone of
+/// that controller (its own evaluation buffers, the same parsed engine and level spans).
+#[derive(Debug)]
+pub struct FisCache {
+    cfg: ControllerConfig,
+    loaded: Vec<(PathBuf, FisController)>,
+    parses: usize,
+}
+
+impl FisCache {
+    /// An empty cache for controllers bound by the names and options in `cfg`.
+    #[must_use]
+    pub fn new(cfg: &ControllerConfig) -> Self {
+        Self {
+            cfg: cfg.clone(),
+            loaded: Vec::new(),
+            parses: 0,
+        }
+    }
+
+    /// The controller of the `.fis` at `path`: loaded with [`FisController::load`] the first
+    /// time its canonical path is asked for, cloned from the cache afterwards.
+    ///
+    /// # Errors
+    /// As [`FisController::load`].
+    pub fn controller(&mut self, path: &Path) -> Result<FisController, CoreError> {
+        // A path that cannot be canonicalised (missing) is kept as given: the load reports it.
+        let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        if let Some((_, c)) = self.loaded.iter().find(|(k, _)| *k == key) {
+            return Ok(c.clone());
+        }
+        let c = FisController::load(path, &self.cfg)?;
+        self.parses += 1;
+        self.loaded.push((key, c.clone()));
+        Ok(c)
+    }
+
+    /// Number of `.fis` files read and parsed so far (one per distinct canonical path).
+    #[must_use]
+    pub fn parses(&self) -> usize {
+        self.parses
+    }
+}
+
 impl CoefficientController for FisController {
     fn levels(&mut self, platform: usize, sd: Real, rate: Real) -> Result<[Real; 2], CoreError> {
         self.inputs[self.sd_index] = sd;
@@ -194,6 +242,34 @@ mod tests {
             ..ControllerConfig::default()
         };
         FisController::load(&path, &cfg).unwrap()
+    }
+
+    #[test]
+    fn the_cache_parses_each_canonical_file_once_and_hands_out_equal_controllers() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fis");
+        let mut cache = FisCache::new(&ControllerConfig::default());
+        let mut a = cache
+            .controller(&dir.join("active_mooring_5x5.fis"))
+            .unwrap();
+        // Another spelling of the same file is the same entry.
+        let mut b = cache
+            .controller(&dir.join(".").join("active_mooring_5x5.fis"))
+            .unwrap();
+        assert_eq!(cache.parses(), 1);
+        assert_eq!(a.level_spans(), b.level_spans());
+        for (sd, rate) in [(0.3, 0.2), (1.1, -0.7), (0.0, 0.0)] {
+            let (la, lb) = (
+                a.levels(0, sd, rate).unwrap(),
+                b.levels(1, sd, rate).unwrap(),
+            );
+            assert_eq!(la.map(f64::to_bits), lb.map(f64::to_bits));
+        }
+        cache
+            .controller(&dir.join("active_mooring_7x7.fis"))
+            .unwrap();
+        assert_eq!(cache.parses(), 2);
+        assert!(cache.controller(&dir.join("missing.fis")).is_err());
+        assert_eq!(cache.parses(), 2);
     }
 
     #[test]

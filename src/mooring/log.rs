@@ -101,7 +101,7 @@ impl RunLog {
             path: path.to_path_buf(),
             source,
         };
-        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+        ensure_folder(dir).map_err(|e| io(dir, e))?;
         let (y, mo, d, h, mi, s) = civil_utc(now_unix());
         let pid = std::process::id();
         let (base, events_file) = loop {
@@ -135,6 +135,57 @@ impl RunLog {
         };
         log.write_headers(platforms)?;
         Ok(log)
+    }
+
+    /// Creates the run's log files (as [`RunLog::open`]) in the first folder of `dirs` where
+    /// that works, and returns the log with the failure of every folder tried before it (empty
+    /// when the first folder worked), so the caller can say where the logs went and why.
+    ///
+    /// # Errors
+    /// When no folder works: [`CoreError::LogIo`] of the first folder, whose cause also names
+    /// every fallback folder tried and its cause.
+    pub fn open_first(
+        dirs: &[PathBuf],
+        prefix: &str,
+        csv: bool,
+        decimation: u32,
+        platforms: &[Platform],
+        run_counter: &AtomicU32,
+    ) -> Result<(Self, Vec<CoreError>), CoreError> {
+        let mut failures = Vec::new();
+        for dir in dirs {
+            match Self::open(dir, prefix, csv, decimation, platforms, run_counter) {
+                Ok(log) => return Ok((log, failures)),
+                Err(e) => failures.push(e),
+            }
+        }
+        let mut rest = failures.into_iter();
+        let Some(first) = rest.next() else {
+            return Err(CoreError::LogIo {
+                path: PathBuf::new(),
+                source: std::io::Error::new(std::io::ErrorKind::NotFound, "no log folder given"),
+            });
+        };
+        let others: Vec<String> = rest.map(|e| e.to_string()).collect();
+        Err(match first {
+            CoreError::LogIo { path, source } if !others.is_empty() => CoreError::LogIo {
+                path,
+                source: std::io::Error::new(
+                    source.kind(),
+                    format!(
+                        "{source}; no fallback log folder is usable either ({})",
+                        others.join("; ")
+                    ),
+                ),
+            },
+            e => e,
+        })
+    }
+
+    /// The folder holding the run's log files.
+    #[must_use]
+    pub fn dir(&self) -> &Path {
+        self.stem.parent().unwrap_or(Path::new("."))
     }
 
     /// Path of the event log.
@@ -367,6 +418,23 @@ u{u}_util_stroke,u{u}_util_leg_force,u{u}_util_holding"
     }
 }
 
+/// Creates the folder `dir` (and its parents) if missing and checks that it is a folder: a
+/// regular file, FIFO or device at the name is reported as what it is.
+fn ensure_folder(dir: &Path) -> std::io::Result<()> {
+    let created = std::fs::create_dir_all(dir);
+    match std::fs::metadata(dir) {
+        Ok(meta) if meta.is_dir() => Ok(()),
+        Ok(meta) => {
+            let kind = super::files::special_kind(&meta).unwrap_or("a regular file");
+            Err(std::io::Error::new(
+                std::io::ErrorKind::NotADirectory,
+                format!("is {kind}, not a folder"),
+            ))
+        }
+        Err(e) => Err(created.err().unwrap_or(e)),
+    }
+}
+
 /// Most suffixes [`create_new_unique`] tries before giving up.
 const MAX_SUFFIX: u32 = 1000;
 
@@ -555,7 +623,7 @@ pub fn push_sci(out: &mut Vec<u8>, x: f64) {
 
 #[cfg(test)]
 mod tests {
-    use super::{civil_utc, push_sci};
+    use super::{AtomicU32, PathBuf, RunLog, civil_utc, push_sci};
 
     fn sci(x: f64) -> String {
         let mut v = Vec::new();
@@ -587,6 +655,41 @@ mod tests {
         let mut v = Vec::new();
         super::write_one_line(&mut v, format_args!("a\nb\r{}\u{1b}c", "\n")).unwrap();
         assert_eq!(String::from_utf8(v).unwrap(), r"a\nb\r\n\u{1b}c");
+    }
+
+    #[test]
+    fn logs_open_in_the_first_usable_folder_and_fail_only_when_none_is() {
+        let base = std::env::temp_dir().join(format!("fm-log-folders-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&base);
+        std::fs::create_dir_all(&base).unwrap();
+        let file = base.join("a-file");
+        std::fs::write(&file, "x").unwrap();
+        let counter = AtomicU32::new(0);
+        let open = |dirs: &[PathBuf]| RunLog::open_first(dirs, "t", true, 1, &[], &counter);
+        let good = base.join("logs");
+        let (log, failed) = open(&[file.clone(), file.join("sub"), good.clone()]).unwrap();
+        assert_eq!(log.dir(), good);
+        assert!(log.events_path().starts_with(&good));
+        let causes: Vec<String> = failed.iter().map(ToString::to_string).collect();
+        assert_eq!(causes.len(), 2, "{causes:?}");
+        assert!(
+            causes[0].ends_with("a-file: log file error: is a regular file, not a folder"),
+            "{causes:?}"
+        );
+        let (log, failed) = open(std::slice::from_ref(&good)).unwrap();
+        assert!(failed.is_empty() && log.dir() == good);
+        let e = open(&[file.clone(), file.join("sub")])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with(&format!(
+                "{}: log file error: is a regular file",
+                file.display()
+            )) && e.contains("no fallback log folder is usable either (")
+                && e.contains(&file.join("sub").display().to_string()),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&base).unwrap();
     }
 
     #[test]

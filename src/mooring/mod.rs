@@ -97,6 +97,9 @@ pub struct Plugin {
     last_commit: Option<(u64, Real)>,
     log: RunLog,
     last_kind: StepKind,
+    fis_parses: usize,
+    /// Set once a predictor call went back in time (see [`Plugin::warn_time_restart`]).
+    time_restart_warned: bool,
 }
 
 impl std::fmt::Debug for Plugin {
@@ -126,6 +129,49 @@ fn check_input(timestep: Real, structures: &[StructureState]) -> Result<(), Core
     match structures.iter().position(|s| !s.is_finite()) {
         Some(i) => Err(CoreError::NonFiniteState { structure: i + 1 }),
         None => Ok(()),
+    }
+}
+
+/// Where a run's logs may go, in order: the configured folder (`FUZZYMOOR_LOG_DIR` or
+/// `log.dir`), else the configuration file's folder, else `fuzzymoor-logs` in the system's
+/// temporary folder. MODE 0 fails on the logs only when none of them is usable.
+fn log_folders(loaded: &LoadedConfig) -> Vec<std::path::PathBuf> {
+    let mut dirs = vec![
+        loaded.log_dir(),
+        loaded.dir.clone(),
+        std::env::temp_dir().join("fuzzymoor-logs"),
+    ];
+    dirs.dedup();
+    dirs
+}
+
+/// Largest distance of a pad centre from its structure's COG (m).
+const MAX_PAD_LEVER: Real = 1.0e3;
+
+/// Distance of the platform's pad centre from the COG of its structure (m): the length of the
+/// lever arm `pad_centre − COG` in definition coordinates, independent of the pose.
+fn pad_lever(pc: &config::PlatformConfig, body: &BodyState) -> Real {
+    let [x, y, z] = pc.pad_centre;
+    (math::Vec3::new(x, y, z) - body.cog).norm()
+}
+
+/// Checks the leg lengths at the balance pose of MODE 0 (the mid-stroke lengths): finite and at
+/// most [`config::MAX_PLATFORM_SIZE`]. A structure far from its definition position (a huge
+/// POSITION) or a `balance_pose` in the wrong units stretches every leg.
+fn check_mid_stroke(p: &Platform, i: usize, path: &std::path::Path) -> Result<(), CoreError> {
+    let max = config::MAX_PLATFORM_SIZE;
+    match p.mid_length[..p.legs].iter().position(|l| !(*l <= max)) {
+        None => Ok(()),
+        Some(leg) => Err(CoreError::ConfigInvalid {
+            path: path.to_path_buf(),
+            key: format!("platforms[{i}].leg {}", leg + 1),
+            message: format!(
+                "leg length {} m at the balance pose is above {max} m: is the structure at its \
+definition position (POSITION at MODE 0, balance_pose) and are its units metres? (platform '{}')",
+                config::Metres(p.mid_length[leg]),
+                p.name
+            ),
+        }),
     }
 }
 
@@ -167,30 +213,30 @@ impl Plugin {
         for (i, pc) in cfg.platforms.iter().enumerate() {
             let s = usize::try_from(pc.structure - 1).unwrap_or(0);
             let body = body_of(&input.structures[s]);
-            // A pad tens of kilometres from the COG means wrong units or the wrong structure.
-            let lever = (body.point(&math::Vec3::new(
-                pc.pad_centre[0],
-                pc.pad_centre[1],
-                pc.pad_centre[2],
-            )) - body.position)
-                .norm();
-            if lever > 1.0e3 {
+            // A pad a kilometre from the COG means wrong units or the wrong structure. The
+            // distance is the lever arm in definition coordinates (a rotation keeps lengths), so
+            // a huge POSITION can neither hide it by cancellation nor overflow it.
+            let lever = pad_lever(pc, &body);
+            if !(lever <= MAX_PAD_LEVER) {
                 return Err(CoreError::ConfigInvalid {
                     path: loaded.path.clone(),
                     key: format!("platforms[{i}].pad_centre"),
                     message: format!(
-                        "pad is {lever:.1} m from the COG of structure {}: wrong structure or units?",
-                        s + 1
+                        "pad is {lever:.1} m from the COG of structure {}: wrong structure or units? (platform '{}')",
+                        s + 1,
+                        pc.name
                     ),
                 });
             }
             let (p, st) = Platform::new(pc, &body, input.time);
+            check_mid_stroke(&p, i, &loaded.path)?;
             platforms.push(p);
             committed.push(st);
         }
         let mut controllers: Vec<Box<dyn CoefficientController>> = Vec::new();
         let fis_path = loaded.resolve(&cfg.controller.fis);
         let mut spans = None;
+        let mut fis_cache = fis_controller::FisCache::new(&cfg.controller);
         for _ in &platforms {
             controllers.push(match cfg.controller.mode {
                 ControllerMode::Constant => Box::new(ConstantController {
@@ -198,22 +244,31 @@ impl Plugin {
                     resilience: cfg.controller.resilience_level,
                 }),
                 ControllerMode::Fis => {
-                    let c = fis_controller::FisController::load(&fis_path, &cfg.controller)?;
+                    let c = fis_cache.controller(&fis_path)?;
                     spans = Some((c.level_spans(), c.declared_ranges()));
                     Box::new(c)
                 }
             });
         }
-        let log_dir = loaded.log_dir();
-        let mut log = RunLog::open(
-            &log_dir,
+        let fis_parses = fis_cache.parses();
+        let (mut log, unusable) = RunLog::open_first(
+            &log_folders(&loaded),
             &cfg.log.prefix,
             cfg.log.csv,
             cfg.log.decimation,
             &platforms,
             input.run_counter,
         )?;
+        let log_dir = log.dir().to_path_buf();
         let t = input.time;
+        for e in &unusable {
+            let line = format!(
+                "log folder unusable ({e}); this run's logs are in {} instead",
+                log_dir.display()
+            );
+            eprintln!("fuzzymoor: {line}");
+            log.event(t, "WARNING", format_args!("{line}"))?;
+        }
         log.event(
             t,
             "INFO",
@@ -230,10 +285,11 @@ impl Plugin {
             format_args!(
                 "log folder {} ({})",
                 log_dir.display(),
-                if loaded.log_dir_override.is_some() {
-                    "from FUZZYMOOR_LOG_DIR"
-                } else {
-                    "log.dir of the configuration"
+                match (unusable.is_empty(), loaded.log_dir_override.is_some()) {
+                    (true, true) => "from FUZZYMOOR_LOG_DIR",
+                    (true, false) => "log.dir of the configuration",
+                    (false, true) => "a fallback: the folder of FUZZYMOOR_LOG_DIR is unusable",
+                    (false, false) => "a fallback: log.dir of the configuration is unusable",
                 }
             ),
         )?;
@@ -242,7 +298,13 @@ impl Plugin {
                 log.event(
                     t,
                     "INFO",
-                    format_args!("controller: FIS {}", fis_path.display()),
+                    format_args!(
+                        "controller: FIS {} (read and parsed {}, shared by {} platform{})",
+                        fis_path.display(),
+                        Times(fis_parses),
+                        platforms.len(),
+                        if platforms.len() == 1 { "" } else { "s" }
+                    ),
                 )?;
                 if let Some((lv, decl)) = spans {
                     let c = &cfg.controller;
@@ -318,7 +380,16 @@ impl Plugin {
             log,
             config: loaded,
             last_kind: StepKind::Trial,
+            fis_parses,
+            time_restart_warned: false,
         })
+    }
+
+    /// Number of `.fis` files read and parsed by the initialisation: one per distinct file,
+    /// however many platforms name it (0 with constant levels).
+    #[must_use]
+    pub fn fis_parses(&self) -> usize {
+        self.fis_parses
     }
 
     /// Number of structures given at initialisation.
@@ -426,6 +497,12 @@ impl Plugin {
                 _ => StepKind::NewStep,
             },
         };
+        if kind == StepKind::Reevaluation
+            && let Some((_, t)) = self.last_commit
+            && input.time < t - 0.5 * input.timestep
+        {
+            self.warn_time_restart(t, input.time);
+        }
         let eval_time = match input.stage {
             Stage::Predictor => input.time,
             Stage::Corrector => input.time + input.timestep,
@@ -508,6 +585,21 @@ impl Plugin {
         }
         self.last_kind = kind;
         Ok(())
+    }
+
+    /// Warns, once per run, on stderr and in the event log, that a predictor call at `time`
+    /// went back before the last committed step at `committed` (a host restarting TIME within
+    /// one run): by the stage rule such calls are re-evaluations of the last step, so nothing
+    /// is committed or logged until TIME passes `committed` again.
+    fn warn_time_restart(&mut self, committed: Real, time: Real) {
+        if self.time_restart_warned {
+            return;
+        }
+        self.time_restart_warned = true;
+        let line = TimeRestart { committed, time };
+        eprintln!("fuzzymoor: WARNING {line}");
+        // A logging failure never changes the loads: the log disables itself.
+        let _ = self.log.event(time, "WARNING", format_args!("{line}"));
     }
 
     /// Writes events for alarm-level changes, releases and re-attachments of platform `i`
@@ -623,6 +715,42 @@ releases={} reattachments={}",
             format_args!("MODE 99: {steps} committed steps from t={t0} s, {releases} pad releases"),
         )?;
         self.log.flush()
+    }
+}
+
+/// The warning for a TIME that went back within one run (written without allocating).
+struct TimeRestart {
+    /// Time of the last committed step (s).
+    committed: Real,
+    /// The earlier time received (s).
+    time: Real,
+}
+
+impl std::fmt::Display for TimeRestart {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // Times arrive as REAL*4: print them at that precision, as the event log's `t=`.
+        #[allow(clippy::cast_possible_truncation)]
+        let (committed, time) = (self.committed as f32, self.time as f32);
+        write!(
+            f,
+            "TIME went back from {committed} s to {time} s within one run: until TIME passes \
+{committed} s again every STAGE 1 call re-evaluates the last committed step, so no steps are \
+committed and no CSV rows, alarms or SUMMARY counts are recorded; start a new run (MODE 0) to \
+restart the time"
+        )
+    }
+}
+
+/// A count in words for the event log: "once", "twice", "3 times".
+struct Times(usize);
+
+impl std::fmt::Display for Times {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0 {
+            1 => f.write_str("once"),
+            2 => f.write_str("twice"),
+            n => write!(f, "{n} times"),
+        }
     }
 }
 
@@ -770,6 +898,55 @@ mod tests {
                 .all(|l| *l == super::state::StructureLoad::default())
         );
         p.finish(0.2).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A run of `platforms` (JSON array text) with logs in `dir`, on two structures at rest.
+    fn plugin_with(dir: &std::path::Path, controller: &str, platforms: &str) -> Plugin {
+        let text = format!(
+            r#"{{"controller":{controller},"log":{{"dir":{:?},"csv":false}},"platforms":{platforms}}}"#,
+            dir.display().to_string()
+        );
+        let loaded =
+            LoadedConfig::parse(&text, &dir.join("c.json"), ConfigSource::Explicit).unwrap();
+        let counter = AtomicU32::new(0);
+        let input = InitInput {
+            time: 0.0,
+            timestep: 0.1,
+            structures: &[StructureState::default(); 2],
+            warnings: &[],
+            run_counter: &counter,
+        };
+        Plugin::with_config(&input, loaded).unwrap()
+    }
+
+    #[test]
+    fn one_fis_file_is_parsed_once_for_every_platform_naming_it() {
+        let dir = std::env::temp_dir().join(format!("fm-fis-once-{}", std::process::id()));
+        let fis =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fis/active_mooring_5x5.fis");
+        let controller = format!(r#"{{"mode":"fis","fis":{:?}}}"#, fis.display().to_string());
+        let unit = |name: &str, y: f64| {
+            format!(
+                r#"{{"name":"{name}","structure":1,"pad_centre":[0,{y},3],"pad_normal":[0,1,0]}}"#
+            )
+        };
+        let three = format!(
+            "[{},{},{}]",
+            unit("#1", 25.0),
+            unit("#2", 26.0),
+            unit("#3", 27.0)
+        );
+        let p = plugin_with(&dir, &controller, &three);
+        assert_eq!(p.fis_parses(), 1);
+        let events = std::fs::read_to_string(p.log().events_path()).unwrap();
+        assert!(
+            events.contains("(read and parsed once, shared by 3 platforms)"),
+            "{events}"
+        );
+        // Constant levels read no file.
+        let constant = plugin_with(&dir, r#"{"mode":"constant"}"#, &three);
+        assert_eq!(constant.fis_parses(), 0);
         let _ = std::fs::remove_dir_all(&dir);
     }
 

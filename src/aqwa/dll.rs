@@ -11,7 +11,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
-use std::sync::{Mutex, MutexGuard, Once};
+use std::sync::{Mutex, MutexGuard, Once, OnceLock};
 
 use super::codes;
 use super::fallback::fallback_line;
@@ -22,6 +22,11 @@ use crate::mooring::config::ConfigSearch;
 static RUN: Mutex<Run> = Mutex::new(Run::new());
 static LAST_PANIC: Mutex<Option<String>> = Mutex::new(None);
 static HOOK: Once = Once::new();
+/// The panic hook that was installed before ours (std's default one), called after ours.
+static PREVIOUS_HOOK: OnceLock<PanicHook> = OnceLock::new();
+
+/// A panic hook as std stores it.
+type PanicHook = Box<dyn Fn(&std::panic::PanicHookInfo<'_>) + Sync + Send + 'static>;
 
 fn lock_run() -> MutexGuard<'static, Run> {
     RUN.lock().unwrap_or_else(|e| {
@@ -30,18 +35,28 @@ fn lock_run() -> MutexGuard<'static, Run> {
     })
 }
 
-/// Records the panic message and location for the event log, then runs the previous hook.
+/// Installs [`panic_hook`] once, keeping the previous hook in [`PREVIOUS_HOOK`].
+///
+/// Nothing here allocates: the hook is a plain function (a zero-sized `Box`) and the previous
+/// hook is moved into a static, not captured by a boxed closure. A hook that owned heap memory
+/// would leak it at every `dlclose`: std keeps the hook in the library's own statics, which
+/// are unmapped with the library without running any destructor.
 fn install_panic_hook() {
     HOOK.call_once(|| {
-        let previous = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if let Ok(mut g) = LAST_PANIC.try_lock() {
-                // One line in the event log: "panicked at FILE:LINE:COL: message".
-                *g = Some(info.to_string().replace('\n', " "));
-            }
-            previous(info);
-        }));
+        let _ = PREVIOUS_HOOK.set(std::panic::take_hook());
+        std::panic::set_hook(Box::new(panic_hook));
     });
+}
+
+/// Records the panic message and location for the event log, then runs the previous hook.
+fn panic_hook(info: &std::panic::PanicHookInfo<'_>) {
+    if let Ok(mut g) = LAST_PANIC.try_lock() {
+        // One line in the event log: "panicked at FILE:LINE:COL: message".
+        *g = Some(info.to_string().replace('\n', " "));
+    }
+    if let Some(previous) = PREVIOUS_HOOK.get() {
+        previous(info);
+    }
 }
 
 /// The DLL as a [`Host`]: the configuration search of the process, the fallback log file.

@@ -1,0 +1,105 @@
+//! Nothing the plugin allocates outlives its run: after MODE 0 and MODE 99 every byte the
+//! calls allocated is freed again, including on the very first call of the process (which
+//! installs the panic hook). A host that `dlopen`s and `dlclose`s the library per analysis
+//! would otherwise lose whatever the library's statics still point to at every `dlclose`
+//! (they are unmapped without running destructors): this is how a boxed panic-hook closure
+//! leaked 16 bytes per load. `examples/dlopen_cycles.rs` measures the real `dlopen` loop.
+//!
+//! The allocator of a dlopen'ed cdylib is its own, so this test links the crate's rlib and
+//! calls the same exported `USER_FORCE` symbol directly, counting the live bytes allocated on
+//! the calling thread. It is the only test of this binary: the first call must be its own.
+
+mod abi_support;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+extern crate user_force64;
+
+struct LiveBytes;
+
+thread_local! {
+    static TRACKING: Cell<bool> = const { Cell::new(false) };
+    static LIVE: Cell<i64> = const { Cell::new(0) };
+}
+
+fn add(delta: usize, sign: i64) {
+    if TRACKING.with(Cell::get) {
+        let d = i64::try_from(delta).unwrap_or(i64::MAX);
+        LIVE.with(|l| l.set(l.get() + sign * d));
+    }
+}
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for LiveBytes {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        add(l.size(), 1);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        add(l.size(), -1);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        add(n, 1);
+        add(l.size(), -1);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static A: LiveBytes = LiveBytes;
+
+unsafe extern "system" {
+    fn USER_FORCE(
+        mode: *const i32,
+        i_control: *const i32,
+        r_control: *const f32,
+        nstruc: *const i32,
+        time: *const f32,
+        timestep: *const f32,
+        stage: *const i32,
+        position: *const f32,
+        velocity: *const f32,
+        cog: *const f32,
+        force: *mut f32,
+        addmass: *mut f32,
+        errorflag: *mut i32,
+    );
+}
+
+/// Live bytes allocated (and not freed) on this thread by MODE 0 + a few steps + MODE 99.
+fn run_leftover() -> i64 {
+    let cogs = [abi_support::LNG_COG];
+    let mut calls = vec![abi_support::Call::new(0, &cogs)];
+    for (k, stage) in [(1, 1), (1, 2), (2, 1)] {
+        let mut m = abi_support::Call::new(1, &cogs);
+        m.time = k as f32 * 0.1;
+        m.stage = stage;
+        calls.push(m);
+    }
+    calls.push(abi_support::Call::new(99, &cogs));
+    LIVE.with(|l| l.set(0));
+    TRACKING.with(|t| t.set(true));
+    let mut codes = [-1; 5];
+    for (c, code) in calls.iter_mut().zip(&mut codes) {
+        *code = c.invoke(USER_FORCE);
+    }
+    TRACKING.with(|t| t.set(false));
+    assert_eq!(codes, [0; 5]);
+    LIVE.with(Cell::get)
+}
+
+#[test]
+fn a_run_leaves_nothing_allocated_not_even_the_first_one() {
+    let d = abi_support::temp_dir("unload");
+    abi_support::set_env("FUZZYMOOR_LOG_DIR", &d);
+    let cfg = abi_support::lng_berth_config(&d, "lng_berth.json");
+    abi_support::set_env("FUZZYMOOR_CONFIG", &cfg);
+    assert_eq!(run_leftover(), 0, "the first run of the process");
+    assert_eq!(run_leftover(), 0, "a later run");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -173,7 +173,9 @@ mod linux {
         println!("growth per cycle   {per_cycle:.0} bytes");
         #[allow(clippy::cast_precision_loss)]
         let heap_per_cycle = (heap_end as f64 - heap_start as f64) / f64::from(measured.max(1));
-        println!("C heap in use      {heap_start} -> {heap_end} bytes ({heap_per_cycle:.1} bytes per cycle)");
+        println!(
+            "C heap in use      {heap_start} -> {heap_end} bytes ({heap_per_cycle:.1} bytes per cycle)"
+        );
         println!("still mapped after dlclose: {still_mapped} of {measured} cycles");
         let _ = std::fs::remove_dir_all(&dir);
     }

@@ -29,7 +29,9 @@ pub fn main(command: Command) -> ExitCode {
             out,
             check,
         } => study_report(&study_json, out, check),
-        Command::Run { .. } | Command::Hydro { .. } => unreachable!("run and hydro are handled by main"),
+        Command::Run { .. } | Command::Hydro { .. } => {
+            unreachable!("run and hydro are handled by main")
+        }
     };
     r.unwrap_or_else(|e| {
         report(format_args!("error: {e:#}"));

@@ -293,7 +293,9 @@ pub struct Config {
     pub balance: BalanceConfig,
     /// Time over which forces ramp in from 0 to 100 % after MODE 0 and after a re-attach (s);
     /// 0 switches the ramp off. Default 20 s: AQWA-Librium's equilibrium does not include DLL
-    /// forces, so a start-up transient is expected (spec aqwa-user-force.md §2, §6 item 10).
+    /// forces, so a start-up transient is expected (an inference: AQWA calls `user_force` only
+    /// from Aqwa-Drift and Aqwa-Naut, ANSYS Aqwa Reference Manual, chapter 30 "External Force
+    /// Calculation").
     #[serde(default = "default_ramp")]
     pub ramp_time: f64,
     /// Physical limits active (leg force saturation, stroke and holding-capacity release).
@@ -303,7 +305,8 @@ pub struct Config {
     /// Alarm thresholds.
     #[serde(default)]
     pub alarms: AlarmConfig,
-    /// Return the moving platforms' mass as added mass (default off; spec §6 item 7).
+    /// Return the moving platforms' mass as added mass (default off: no added mass is returned
+    /// unless asked for).
     #[serde(default)]
     pub add_mass: bool,
     /// Log files.
@@ -424,15 +427,18 @@ impl Default for ControllerConfig {
             deviation: DeviationKind::Translation,
             output_scaling: OutputScaling::Attained,
             // SD = 1 ("big") at 0.6 m: 80 % of the default 0.75 m stroke, inside the ±0.5–1.0 m
-            // stroke range of hydro-model.md §4.2.
+            // stroke range assumed for automated-mooring units (an assumption; no product data
+            // sheet found gives unit strokes).
             allowable_excursion: 0.6,
-            // 2° = PIANC WG24 (1995) roll/pitch/yaw limit for gas tankers (hydro-model.md §4.1).
+            // 2° = PIANC WG24 (1995) roll/pitch/yaw limit for gas tankers (PIANC, "Criteria for
+            // movements of moored ships in harbours: a practical guide", 1995).
             allowable_rotation: 2.0_f64.to_radians(),
             // rate = 1 at 0.3 m/s pad speed with the default 0.6 m excursion (PIANC 1995
-            // velocity criteria 0.3–0.6 m/s, hydro-model.md §4.1): 0.6 m / 0.3 m/s = 2 s.
+            // velocity criteria 0.3–0.6 m/s, quoted for ships of about 1000–8000 DWT):
+            // 0.6 m / 0.3 m/s = 2 s.
             rate_time_scale: 2.0,
             // Sized for the default hexapod (Σu_n² = 3.02 along the pad normal) and the 300 kN
-            // pad (hydro-model.md §4.2): k_max·3.02·0.6 m = 190 kN = 63 % of the capacity at
+            // pad (an assumed capacity): k_max·3.02·0.6 m = 190 kN = 63 % of the capacity at
             // SD = 1, below the 70 % alarm; c_max·3.02·0.3 m/s = 91 kN. See fis/lng_berth.json.
             damping_range: [5.0e3, 1.0e5],
             stiffness_range: [1.0e4, 1.05e5],
@@ -453,9 +459,10 @@ pub struct BalanceConfig {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AlarmConfig {
-    /// First-stage alarm (default 0.7, hydro-model.md §4.2).
+    /// First-stage alarm (default 0.7; an assumption, no product data sheet found gives
+    /// alarm thresholds).
     pub warning: f64,
-    /// Second-stage alarm (default 0.9, hydro-model.md §4.2).
+    /// Second-stage alarm (default 0.9; an assumption, as for the first stage).
     pub critical: f64,
 }
 
@@ -522,14 +529,16 @@ impl Default for FrictionConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct PadConfig {
     /// Suction holding capacity normal to the hull (N). Default 300 kN, the middle of
-    /// hydro-model.md §4.2's 200–400 kN.
+    /// 200–400 kN assumed for the simulated platforms (an assumption; the Cavotec MoorMaster
+    /// MM200 unit is quoted with a suction force of up to 20 t).
     pub normal_capacity: f64,
-    /// Friction coefficient pad–hull for the shear capacity (hydro-model.md §4.2: 0.5–0.7).
+    /// Friction coefficient pad–hull for the shear capacity (assumed range 0.5–0.7).
     pub friction_coefficient: f64,
     /// Time after a release before the pad re-attaches (s); negative = never. Re-attachment
     /// also needs every leg within the warning fraction of its stroke; the pad then grips at
     /// the current pose (new balance pose) and the force ramps in again.
-    /// Default 30 s: "moor in ~30 s" (MoorMaster, hydro-model.md §4.2).
+    /// Default 30 s: "moor in ~30 s" (Cavotec MoorMaster, per Cavotec and Busch Vacuum product
+    /// descriptions).
     pub reattach_delay: f64,
     /// Radius of the circular pad's contact rim (m), for the pad's moment (peel) capacity;
     /// `null` (default) = no moment check. A pad pressed on the hull by its holding force
@@ -613,7 +622,7 @@ pub struct PlatformConfig {
     /// Generated hexapod: angular spacing of the two joints of a pair on the base (deg).
     #[serde(default = "default_spread")]
     pub base_spread_deg: f64,
-    /// Stroke limit ± from mid-stroke (m). Default 0.75 m (hydro-model.md §4.2: ±0.5–1.0 m).
+    /// Stroke limit ± from mid-stroke (m). Default 0.75 m (middle of an assumed ±0.5–1.0 m).
     #[serde(default = "default_stroke")]
     pub stroke_limit: f64,
     /// Axial force capacity of one drive leg (N); the force saturates there. The default of
@@ -662,8 +671,9 @@ fn default_pad_radius() -> f64 {
 fn default_base_radius() -> f64 {
     // 3.8 m with the 1.2 m pad circle and 3 m height inclines the legs 45° to the pad normal:
     // Σu_n² = 3.02, Σu_t² = 1.49 per tangential axis, so the pad is held in surge and heave
-    // with half its sway stiffness, the surge : sway ratio of conventional lines (hydro-model.md
-    // §3.2: 3 MN/m : 6 MN/m); real units restrain in three axes (§4.2).
+    // with half its sway stiffness, the surge : sway ratio of conventional lines (3 MN/m : 6 MN/m,
+    // derived here for a 16-line HMPE layout read from the seed paper's 3:3:2:2 arrangement);
+    // real units restrain in three axes (the Cavotec MoorMaster arm moves through three axes).
     3.8
 }
 fn default_spread() -> f64 {

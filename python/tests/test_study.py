@@ -3,6 +3,7 @@
 study.json apart from run_info."""
 
 import json
+import os
 import subprocess
 
 import pytest
@@ -107,3 +108,27 @@ def test_bad_study_raises_the_cli_message(tmp_path, harness_program):
     with pytest.raises(HarnessError, match="grid.seeds is empty") as e:
         fuzzymoor.harness.study(bad, progress=False)
     assert e.value.returncode == 2
+
+
+def test_the_slurm_recipe_shards_merge_to_the_unsharded_study(tmp_path, cli_study, harness_program, root):
+    """docs/examples/slurm_study.sh run as Slurm runs an array of 3 (one call per
+    SLURM_ARRAY_TASK_ID), then merged: the unsharded study again; an index outside 1..N exits 2."""
+    reference, study_file = cli_study
+    script = root / "docs" / "examples" / "slurm_study.sh"
+    out = tmp_path / "out"
+    env_base = {"AQWA_HARNESS": str(harness_program), "SLURM_ARRAY_TASK_COUNT": "3"}
+    for task in (1, 2, 3):
+        env = {**os.environ, **env_base, "SLURM_ARRAY_TASK_ID": str(task)}
+        subprocess.run(["bash", str(script), str(study_file), str(out)], check=True, capture_output=True, env=env)
+    shards = sorted(str(p) for p in (out / "shards").iterdir())
+    assert len(shards) == 3
+    subprocess.run(
+        [str(harness_program), "study-merge", *shards, "--out", str(out)],
+        check=True,
+        capture_output=True,
+    )
+    merged = json.loads((out / "study.json").read_text())
+    assert comparable(merged) == comparable(reference)
+    env = {**os.environ, **env_base, "SLURM_ARRAY_TASK_ID": "0"}
+    bad = subprocess.run(["bash", str(script), str(study_file), str(tmp_path / "bad")], capture_output=True, env=env)
+    assert bad.returncode == 2 and b"outside 1..3" in bad.stderr

@@ -304,8 +304,7 @@ fn stage1_calls_from_several_threads_share_one_run_in_arrival_order() {
                         let [a, b] = step(time);
                         a.max(b)
                     };
-                    back.send(code + 1000 * i32::try_from(who).unwrap())
-                        .unwrap();
+                    back.send(code + 1000 * who).unwrap();
                 }
             })
         })

@@ -1030,13 +1030,13 @@ impl Config {
             }
             let d = [bj[0] - pj[0], bj[1] - pj[1], bj[2] - pj[2]];
             let length = norm(d);
-            if !(length >= 1e-3) {
+            if length.is_nan() || length < 1e-3 {
                 return Err(bad(
                     leg,
                     "pad and base joints coincide (leg length < 1 mm)".into(),
                 ));
             }
-            if !(length <= MAX_PLATFORM_SIZE) {
+            if length.is_nan() || length > MAX_PLATFORM_SIZE {
                 return Err(bad(
                     leg,
                     format!(

@@ -161,7 +161,10 @@ fn pad_lever(pc: &config::PlatformConfig, body: &BodyState) -> Real {
 /// POSITION) or a `balance_pose` in the wrong units stretches every leg.
 fn check_mid_stroke(p: &Platform, i: usize, path: &std::path::Path) -> Result<(), CoreError> {
     let max = config::MAX_PLATFORM_SIZE;
-    match p.mid_length[..p.legs].iter().position(|l| !(*l <= max)) {
+    match p.mid_length[..p.legs]
+        .iter()
+        .position(|l| l.is_nan() || *l > max)
+    {
         None => Ok(()),
         Some(leg) => Err(CoreError::ConfigInvalid {
             path: path.to_path_buf(),
@@ -218,7 +221,7 @@ impl Plugin {
             // distance is the lever arm in definition coordinates (a rotation keeps lengths), so
             // a huge POSITION can neither hide it by cancellation nor overflow it.
             let lever = pad_lever(pc, &body);
-            if !(lever <= MAX_PAD_LEVER) {
+            if lever.is_nan() || lever > MAX_PAD_LEVER {
                 return Err(CoreError::ConfigInvalid {
                     path: loaded.path.clone(),
                     key: format!("platforms[{i}].pad_centre"),

@@ -149,7 +149,6 @@ impl fmt::Display for Diagnostics {
 
 /// Per-call working memory of an [`Evaluator`]: sized from its [`EvalPlan`] once, reused by
 /// every evaluation (so [`Evaluator::eval`] does not allocate).
-#[derive(Clone)]
 struct Scratch {
     /// `[μ of every input MF, 1 − μ of each, 1.0, 0.0]`: rule antecedents index into it.
     ext: Vec<f64>,
@@ -187,10 +186,18 @@ impl Scratch {
 /// A ready-to-run evaluator for one [`Fis`]: a shared, immutable [`EvalPlan`] plus a small
 /// per-call scratch. `'static + Send + Sync`; cloning shares the plan (an [`Arc`]) and copies
 /// only the scratch. After construction [`Evaluator::eval`] performs no heap allocation.
-#[derive(Clone)]
 pub struct Evaluator {
     plan: Arc<EvalPlan>,
     s: Scratch,
+}
+
+/// A clone shares the plan and gets a fresh scratch with the plan's reserved capacities
+/// (a derived clone would copy the buffers at their lengths, and the first evaluation of the
+/// clone would then grow them: an allocation on the hot path).
+impl Clone for Evaluator {
+    fn clone(&self) -> Self {
+        Evaluator::from_plan(Arc::clone(&self.plan))
+    }
 }
 
 impl fmt::Debug for Evaluator {

@@ -253,10 +253,7 @@ fn configuration_found_in_the_working_directory() {
             wd.join("fuzzymoor.json").display()
         ),
         format!("controller: FIS {}", wd.join("controllers/c.fis").display()),
-        format!(
-            "log folder {} (log.dir of the configuration)",
-            wd.join(".").display()
-        ),
+        format!("log folder {} (log.dir of the configuration)", wd.display()),
     ] {
         assert!(ev.contains(&needle), "{needle}\n{ev}");
     }

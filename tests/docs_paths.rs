@@ -629,6 +629,14 @@ impl Context {
                 out.push(format!("`{program} {sub}`: no such subcommand"));
                 continue;
             }
+            // A subcommand group (`aqwa-harness hydro export --format`): the options belong to
+            // the nested subcommand.
+            let (sub, j) = match tokens.get(j + 1) {
+                Some(nested) if *nested != *sub && cli.commands.contains(*nested) => {
+                    (nested, j + 1)
+                }
+                _ => (sub, j),
+            };
             for opt in tokens[j + 1..].iter().filter_map(|o| o.strip_prefix("--")) {
                 let opt = opt.split('=').next().unwrap_or(opt);
                 if opt.is_empty() || !opt.chars().all(|c| c.is_ascii_lowercase() || c == '-') {

@@ -828,6 +828,8 @@ mod tests {
         assert_eq!(String::from_utf8(v).unwrap(), r"a\nb\r\n\u{1b}c");
     }
 
+    // Unix folder semantics (a regular file where a folder should be, its error text).
+    #[cfg(unix)]
     #[test]
     fn logs_open_in_the_first_usable_folder_and_fail_only_when_none_is() {
         let base = std::env::temp_dir().join(format!("fm-log-folders-{}", std::process::id()));

@@ -933,8 +933,11 @@ mod tests {
     #[test]
     fn one_fis_file_is_parsed_once_for_every_platform_naming_it() {
         let dir = std::env::temp_dir().join(format!("fm-fis-once-{}", std::process::id()));
-        let fis =
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fis/active_mooring_5x5.fis");
+        // The shipped controller, written beside the test's config (the Windows unit-test run
+        // under Wine cannot see the build's source path).
+        std::fs::create_dir_all(&dir).unwrap();
+        let fis = dir.join("active_mooring_5x5.fis");
+        std::fs::write(&fis, include_str!("../../fis/active_mooring_5x5.fis")).unwrap();
         let controller = format!(r#"{{"mode":"fis","fis":{:?}}}"#, fis.display().to_string());
         let unit = |name: &str, y: f64| {
             format!(

@@ -22,4 +22,5 @@ py_venv="${FUZZYMOOR_PY_VENV:-$PWD/python/target/ci-venv}"
 python3 -m venv "$py_venv"
 "$py_venv/bin/python" -m pip install -q --upgrade pip
 "$py_venv/bin/python" -m pip install -q ./python pytest numpy "dask[distributed]" matplotlib
-(cd python && "$py_venv/bin/python" -m pytest -q -p no:cacheprovider tests)
+# From the root, with the venv's pytest: python/ itself must not shadow the installed package.
+"$py_venv/bin/pytest" -q -p no:cacheprovider python/tests

@@ -27,7 +27,7 @@ def test_introspection(fis5):
     assert fis5.output_ranges == [(0.0, 1.0), (0.0, 1.0)]
     assert fis5.num_rules == 25
     assert "active_mooring_5x5" in repr(fis5)
-    assert fis5.summary().startswith("Name:    active_mooring_5x5")
+    assert fis5.summary().splitlines()[0].split() == ["Name:", "active_mooring_5x5"]
 
 
 def test_sugeno_type(corpus):

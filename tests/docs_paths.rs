@@ -111,21 +111,23 @@ fn help_options(help: &str) -> BTreeSet<String> {
         .collect()
 }
 
-/// The `fis` command line, read from its own `--help` texts.
-fn fis_cli() -> Cli {
+/// A command line read from its own `--help` texts: the subcommands listed under `header`
+/// (`commands:` for `fis`, clap's `Commands:`), each one's options from `NAME SUB --help`, and
+/// the top-level options under the empty key.
+fn cli_from_help(exe: &str, name: &str, header: &str) -> Cli {
     let run = |args: &[&str]| -> String {
-        let out = Command::new(env!("CARGO_BIN_EXE_fis"))
+        let out = Command::new(exe)
             .args(args)
             .output()
-            .expect("fis runs");
-        assert!(out.status.success(), "fis {args:?} failed");
+            .unwrap_or_else(|e| panic!("{name} runs: {e}"));
+        assert!(out.status.success(), "{name} {args:?} failed");
         String::from_utf8(out.stdout).expect("UTF-8 help")
     };
     let top = run(&["--help"]);
     let mut cli = Cli::default();
     let mut in_commands = false;
     for line in top.lines() {
-        if line.starts_with("commands:") {
+        if line.starts_with(header) {
             in_commands = true;
         } else if in_commands && line.starts_with("  ") {
             if let Some(name) = line.split_whitespace().next() {
@@ -135,50 +137,31 @@ fn fis_cli() -> Cli {
             in_commands = false;
         }
     }
-    assert!(!cli.commands.is_empty(), "no commands in `fis --help`");
     cli.options.insert(String::new(), help_options(&top));
-    for c in cli.commands.clone() {
-        cli.options
-            .insert(c.clone(), help_options(&run(&[&c, "--help"])));
-    }
-    cli.commands.insert("help".into());
-    cli
-}
-
-/// The `fuzzymoor` command line, read from its own clap `--help` texts (`Commands:` list).
-fn fuzzymoor_cli() -> Cli {
-    let run = |args: &[&str]| -> String {
-        let out = Command::new(env!("CARGO_BIN_EXE_fuzzymoor"))
-            .args(args)
-            .output()
-            .expect("fuzzymoor runs");
-        assert!(out.status.success(), "fuzzymoor {args:?} failed");
-        String::from_utf8(out.stdout).expect("UTF-8 help")
-    };
-    let top = run(&["--help"]);
-    let mut cli = Cli::default();
-    let mut in_commands = false;
-    for line in top.lines() {
-        if line.starts_with("Commands:") {
-            in_commands = true;
-        } else if in_commands && line.starts_with("  ") {
-            if let Some(name) = line.split_whitespace().next() {
-                cli.commands.insert(name.to_string());
-            }
-        } else {
-            in_commands = false;
-        }
-    }
-    assert!(
-        cli.commands.contains("validate"),
-        "no validate in `fuzzymoor --help`"
-    );
     for c in cli.commands.clone() {
         if c != "help" {
             cli.options
                 .insert(c.clone(), help_options(&run(&[&c, "--help"])));
         }
     }
+    cli
+}
+
+/// The `fis` command line, read from its own `--help` texts.
+fn fis_cli() -> Cli {
+    let mut cli = cli_from_help(env!("CARGO_BIN_EXE_fis"), "fis", "commands:");
+    assert!(!cli.commands.is_empty(), "no commands in `fis --help`");
+    cli.commands.insert("help".into());
+    cli
+}
+
+/// The `fuzzymoor` command line, read from its own clap `--help` texts (`Commands:` list).
+fn fuzzymoor_cli() -> Cli {
+    let cli = cli_from_help(env!("CARGO_BIN_EXE_fuzzymoor"), "fuzzymoor", "Commands:");
+    assert!(
+        cli.commands.contains("validate"),
+        "no validate in `fuzzymoor --help`"
+    );
     cli
 }
 

@@ -9,7 +9,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use crate::moorings::{self, FenderSpec, LineSpec, RestraintSpec};
+use crate::moorings::{self, FenderSpec, LinePattern, LineSpec, RestraintSpec, TailSpec};
 use crate::quay::QuaySpec;
 
 /// How the ship is held.
@@ -149,6 +149,10 @@ fn default_seed() -> u64 {
     1
 }
 
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
+}
+
 /// Conventional mooring and free-mode restraint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -158,10 +162,23 @@ pub struct MooringCase {
     pub quay_y: f64,
     /// Height of the bollards above still water (m), used by the default layout.
     pub bollard_z: f64,
-    /// Lines; `null` = the 16-line "3:3:2:2" default ([`moorings::default_lines`]).
+    /// Lines; `null` = the default layout of `pattern` ([`moorings::default_lines`]).
     pub lines: Option<Vec<LineSpec>>,
+    /// Lines per group of the default layout (head : breast : spring per end); default
+    /// 3 : 3 : 2, the 16-line "3:3:2:2". Only with `lines` = `null`.
+    #[serde(skip_serializing_if = "is_default")]
+    pub pattern: LinePattern,
+    /// A tail on every line of the default layout (`{}` = the MEG4 nylon tail); `null` = none.
+    /// Only with `lines` = `null`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tails: Option<TailSpec>,
     /// Fenders; `null` = four SUC2500H ([`moorings::default_fenders`]).
     pub fenders: Option<Vec<FenderSpec>>,
+    /// Reaction curve of the default fenders: `"cell"` ([`moorings::CELL_FENDER_CURVE`]),
+    /// `"cone"` ([`moorings::CONE_SHAPE_FENDER_CURVE`]) or `[[δ/H %, R/R_r], …]`; `null` =
+    /// `"cell"`. Only with `fenders` = `null`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fender_curve: Option<FenderCurve>,
     /// Free-mode restraint.
     pub restraint: RestraintSpec,
     /// Hull–quay contact at the quay face `quay_y`, in every mode.
@@ -174,7 +191,10 @@ impl Default for MooringCase {
             quay_y: 28.0,
             bollard_z: 5.0,
             lines: None,
+            pattern: LinePattern::default(),
+            tails: None,
             fenders: None,
+            fender_curve: None,
             restraint: RestraintSpec::default(),
             quay: QuaySpec::default(),
         }
@@ -184,16 +204,74 @@ impl Default for MooringCase {
 impl MooringCase {
     /// The lines to use.
     pub fn lines(&self) -> Vec<LineSpec> {
-        self.lines
-            .clone()
-            .unwrap_or_else(|| moorings::default_lines(self.quay_y, self.bollard_z))
+        self.lines.clone().unwrap_or_else(|| {
+            moorings::default_lines(
+                &self.pattern,
+                self.tails.as_ref(),
+                self.quay_y,
+                self.bollard_z,
+            )
+        })
     }
 
     /// The fenders to use.
     pub fn fenders(&self) -> Vec<FenderSpec> {
-        self.fenders
-            .clone()
-            .unwrap_or_else(moorings::default_fenders)
+        self.fenders.clone().unwrap_or_else(|| {
+            let curve = self.fender_curve.as_ref().unwrap_or(&FenderCurve::CELL);
+            moorings::default_fenders(curve.points())
+        })
+    }
+
+    /// Checks that the default-layout keys are not given beside explicit lines or fenders.
+    pub fn validate(&self) -> Result<(), String> {
+        self.pattern.validate()?;
+        let beside = |key: &str, what: &str| {
+            format!(
+                "moorings.{key} shapes the default {what}: give it or moorings.{what}, not both"
+            )
+        };
+        if self.lines.is_some() && (self.pattern != LinePattern::default() || self.tails.is_some())
+        {
+            return Err(beside("pattern/tails", "lines"));
+        }
+        if self.fenders.is_some() && self.fender_curve.is_some() {
+            return Err(beside("fender_curve", "fenders"));
+        }
+        Ok(())
+    }
+}
+
+/// The reaction curve of the default fenders: a named one or `[δ/H %, R/R_r]` points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum FenderCurve {
+    /// `"cell"` or `"cone"`.
+    Named(NamedFenderCurve),
+    /// `[[δ/H %, R/R_r], …]`.
+    Points(Vec<[f64; 2]>),
+}
+
+/// The shipped fender curves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NamedFenderCurve {
+    /// [`moorings::CELL_FENDER_CURVE`].
+    Cell,
+    /// [`moorings::CONE_SHAPE_FENDER_CURVE`].
+    Cone,
+}
+
+impl FenderCurve {
+    /// The default curve.
+    pub const CELL: Self = Self::Named(NamedFenderCurve::Cell);
+
+    /// The curve's points.
+    pub fn points(&self) -> &[[f64; 2]] {
+        match self {
+            Self::Named(NamedFenderCurve::Cell) => &moorings::CELL_FENDER_CURVE,
+            Self::Named(NamedFenderCurve::Cone) => &moorings::CONE_SHAPE_FENDER_CURVE,
+            Self::Points(p) => p,
+        }
     }
 }
 
@@ -721,6 +799,7 @@ a shorter transient; on the command line --duration SECONDS, --transient SECONDS
         if let Some(h) = &self.hydro {
             h.validate()?;
         }
+        self.moorings.validate()?;
         if let Some(w) = &self.wind {
             w.validate()?;
         }

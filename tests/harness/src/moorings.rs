@@ -92,6 +92,111 @@ pub struct LineSpec {
     /// Quadratic coefficient of T/MBL = c1·ε + c2·ε² (default [`HMPE_C2`]).
     #[serde(default = "default_c2")]
     pub c2: f64,
+    /// A synthetic tail in series between the line and the bollard; `null` = none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tail: Option<TailSpec>,
+}
+
+/// A mooring tail: a short synthetic rope in series with the line, at the bollard end, with its
+/// own load–elongation law `T/MBL_tail = c1·ε + c2·ε²`. Every key is optional: `{}` is the
+/// default nylon tail of OCIMF MEG4 ([`NYLON_TAIL_LENGTH`], [`NYLON_TAIL_MBL_FACTOR`],
+/// [`NYLON_TAIL_C1`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TailSpec {
+    /// Unstretched length (m).
+    #[serde(default = "default_tail_length")]
+    pub length: f64,
+    /// Minimum breaking load (N); `null` = [`NYLON_TAIL_MBL_FACTOR`] × the line's MBL.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mbl: Option<f64>,
+    /// Linear coefficient of T/MBL_tail = c1·ε + c2·ε².
+    #[serde(default = "default_tail_c1")]
+    pub c1: f64,
+    /// Quadratic coefficient of T/MBL_tail = c1·ε + c2·ε².
+    #[serde(default)]
+    pub c2: f64,
+}
+
+impl Default for TailSpec {
+    fn default() -> Self {
+        Self {
+            length: NYLON_TAIL_LENGTH,
+            mbl: None,
+            c1: NYLON_TAIL_C1,
+            c2: 0.0,
+        }
+    }
+}
+
+/// Nylon tail length (m): OCIMF *Mooring Equipment Guidelines*, 4th ed. (MEG4, 2018), which limits
+/// tails to 11 m.
+pub const NYLON_TAIL_LENGTH: f64 = 11.0;
+/// Tail MBL over line MBL: MEG4 §6.5.1 asks polyamide (nylon) tails for 137 % of the line's MBL
+/// (125 % for synthetic tails, raised for nylon's 10–15 % strength loss when wet).
+pub const NYLON_TAIL_MBL_FACTOR: f64 = 1.37;
+/// Nylon tail load–elongation T/MBL = ε/0.25, linear to break at ε = 25 %: the maximum elongation
+/// of new nylon rope before failure (New England Ropes tests reported by Practical Sailor, 2007).
+/// With a 1.2 MN line: EA = 1.644 MN / 0.25 = 6.6 MN, and an 11 m tail alone 0.6 MN/m.
+pub const NYLON_TAIL_C1: f64 = 4.0;
+
+fn default_tail_length() -> f64 {
+    NYLON_TAIL_LENGTH
+}
+fn default_tail_c1() -> f64 {
+    NYLON_TAIL_C1
+}
+
+/// Strain ε ≥ 0 at which `T/MBL = c1·ε + c2·ε²` equals `tau ≥ 0` (the positive root).
+fn strain_at(tau: f64, c1: f64, c2: f64) -> f64 {
+    if c2 > 0.0 {
+        (-c1 + (c1 * c1 + 4.0 * c2 * tau).sqrt()) / (2.0 * c2)
+    } else {
+        tau / c1
+    }
+}
+
+/// A tail as the line evaluates it: its law and unstretched length.
+#[derive(Debug, Clone, Copy)]
+struct Tail {
+    mbl: f64,
+    c1: f64,
+    c2: f64,
+    unstretched: f64,
+}
+
+impl Tail {
+    /// Builds the tail of a line of breaking load `line_mbl` (N).
+    fn new(spec: &TailSpec, line_mbl: f64, name: &str) -> Result<Self, MooringError> {
+        let mbl = spec.mbl.unwrap_or(NYLON_TAIL_MBL_FACTOR * line_mbl);
+        let bad = |m: &str| Err(MooringError(format!("line {name:?}: tail {m}")));
+        if !(mbl > 0.0 && mbl.is_finite()) {
+            return bad("mbl must be > 0");
+        }
+        if !(spec.length > 0.0 && spec.length.is_finite()) {
+            return bad("length must be > 0 m");
+        }
+        if !(spec.c1 >= 0.0 && spec.c2 >= 0.0 && spec.c1 + spec.c2 > 0.0) {
+            return bad("c1, c2 must be ≥ 0 and not both 0");
+        }
+        Ok(Self {
+            mbl,
+            c1: spec.c1,
+            c2: spec.c2,
+            unstretched: spec.length,
+        })
+    }
+
+    /// Stretch (m) at tension `t` (N).
+    fn stretch(&self, t: f64) -> f64 {
+        self.unstretched * strain_at(t / self.mbl, self.c1, self.c2)
+    }
+
+    /// d(stretch)/dT (m/N) at tension `t`.
+    fn compliance(&self, t: f64) -> f64 {
+        let eps = strain_at(t / self.mbl, self.c1, self.c2);
+        self.unstretched / (self.mbl * (self.c1 + 2.0 * self.c2 * eps))
+    }
 }
 
 /// HMPE default load–elongation fit T/MBL = c1 ε + c2 ε² through T/MBL = 0.5 at ε = 2 % and 1.0 at
@@ -121,8 +226,10 @@ pub struct MooringLine {
     pub spec: LineSpec,
     r_body: Vector3<f64>,
     bollard: Vector3<f64>,
-    /// Unstretched length (m), chosen so that the tension at the definition position is the pretension.
+    /// Unstretched length (m) of the line without its tail, chosen so that the tension at the
+    /// definition position is the pretension.
     pub unstretched: f64,
+    tail: Option<Tail>,
 }
 
 impl MooringLine {
@@ -147,28 +254,56 @@ impl MooringLine {
             return bad("fairlead and bollard coincide");
         }
         // Strain at pretension: c2 ε² + c1 ε − T0/MBL = 0 (positive root).
-        let tau = pre / spec.mbl;
-        let eps0 = if spec.c2 > 0.0 {
-            (-spec.c1 + (spec.c1 * spec.c1 + 4.0 * spec.c2 * tau).sqrt()) / (2.0 * spec.c2)
-        } else {
-            tau / spec.c1
-        };
+        let eps0 = strain_at(pre / spec.mbl, spec.c1, spec.c2);
+        let tail = spec
+            .tail
+            .as_ref()
+            .map(|t| Tail::new(t, spec.mbl, &spec.name))
+            .transpose()?;
+        // The tail takes its stretched length at the pretension; the line the rest.
+        let line_init = l_init - tail.map_or(0.0, |t| t.unstretched + t.stretch(pre));
+        if line_init <= 0.1 {
+            return bad("the tail is longer than the fairlead–bollard distance");
+        }
         Ok(Self {
             spec: spec.clone(),
             r_body: fair - cog_def,
             bollard,
-            unstretched: l_init / (1.0 + eps0),
+            unstretched: line_init / (1.0 + eps0),
+            tail,
         })
     }
 
-    /// Tension (N) at stretched length `len` (m): MBL·(c1 ε + c2 ε²) for ε > 0, else 0 (slack).
+    /// Tension (N) at stretched length `len` (m) of line and tail together: MBL·(c1 ε + c2 ε²)
+    /// for ε > 0, else 0 (slack). With a tail, the one tension T at which the two stretches add up
+    /// to the total, `L·ε(T) + L_tail·ε_tail(T) = len − L − L_tail`, solved by Newton's method
+    /// from T = 0 (the stretch is concave in T, so the iterates rise monotonically to the root).
     pub fn tension_at(&self, len: f64) -> f64 {
-        let eps = len / self.unstretched - 1.0;
-        if eps <= 0.0 {
-            0.0
-        } else {
-            self.spec.mbl * (self.spec.c1 * eps + self.spec.c2 * eps * eps)
+        let Some(tail) = &self.tail else {
+            let eps = len / self.unstretched - 1.0;
+            return if eps <= 0.0 {
+                0.0
+            } else {
+                self.spec.mbl * (self.spec.c1 * eps + self.spec.c2 * eps * eps)
+            };
+        };
+        let stretch = len - self.unstretched - tail.unstretched;
+        if stretch <= 0.0 {
+            return 0.0;
         }
+        let (c1, c2, mbl) = (self.spec.c1, self.spec.c2, self.spec.mbl);
+        let mut t = 0.0_f64;
+        for _ in 0..60 {
+            let eps = strain_at(t / mbl, c1, c2);
+            let g = self.unstretched * eps + tail.stretch(t) - stretch;
+            let slope = self.unstretched / (mbl * (c1 + 2.0 * c2 * eps)) + tail.compliance(t);
+            let next = t - g / slope;
+            if (next - t).abs() <= 1e-12 * mbl {
+                return next;
+            }
+            t = next;
+        }
+        t
     }
 
     /// Load on the ship (about the COG, FRA) and the tension (N).
@@ -202,6 +337,30 @@ pub const CELL_FENDER_CURVE: [[f64; 2]; 14] = [
     [55.0, 1.1],
     [57.5, 1.3],
 ];
+
+/// A second fender curve for the sensitivity study: the cone-fender (SPC) performance table of the
+/// ShibataFenderTeam catalogue (R/R_r = 0, 0.27, 0.48, 0.65, 0.79, 0.90, 0.97, 1.00, 0.99, 0.93,
+/// 0.84, 0.73, 0.68, 0.76, 1.00, 1.32 at δ/H = 0, 5, …, 70, 72 %, rated at 72 %), its deflection
+/// axis compressed by 52.5/72 so that it is rated at a cell fender's 52.5 % (hydro-model.md
+/// §3.3). Against [`CELL_FENDER_CURVE`] it peaks earlier (R_r at 25.5 %) and buckles deeper (to
+/// 0.68 R_r at 43.75 %).
+pub const CONE_SHAPE_FENDER_CURVE: [[f64; 2]; 16] = {
+    const D: [f64; 16] = [
+        0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0, 55.0, 60.0, 65.0, 70.0,
+        72.0,
+    ];
+    const R: [f64; 16] = [
+        0.0, 0.27, 0.48, 0.65, 0.79, 0.90, 0.97, 1.00, 0.99, 0.93, 0.84, 0.73, 0.68, 0.76, 1.00,
+        1.32,
+    ];
+    let mut c = [[0.0; 2]; 16];
+    let mut i = 0;
+    while i < 16 {
+        c[i] = [D[i] * (RATED_DEFLECTION * 100.0 / 72.0), R[i]];
+        i += 1;
+    }
+    c
+};
 
 /// Rated reaction of an SUC2500H (N): mid-range of 3.5–4.5 MN (hydro-model.md §3.3, not verified
 /// against a manufacturer sheet).
@@ -634,26 +793,68 @@ impl MooringSystem {
     }
 }
 
-/// The 16-line reading of the seed paper's "3:3:2:2" (hydro-model.md §3.2): 3 head, 3 forward breast,
-/// 2 forward spring, 2 aft spring, 3 aft breast, 3 stern lines, coordinates spread evenly over the
-/// ranges of the table there. Fairleads at deck level (z = depth − draft = 27 − 12 = 15 m, seed Table 1)
-/// on the port side (y = +B/2 = +25 m); bollards at `quay_y` + the table's distance behind the
-/// fender line, at `bollard_z` above still water.
-pub fn default_lines(quay_y: f64, bollard_z: f64) -> Vec<LineSpec> {
+/// The default layout. With the default [`LinePattern`] it is the 16-line reading of the seed
+/// paper's "3:3:2:2" (hydro-model.md §3.2): 3 head, 3 forward breast, 2 forward spring, 2 aft
+/// spring, 3 aft breast, 3 stern lines, coordinates spread evenly over the ranges of the table
+/// there; another pattern puts its count of lines over the same ranges (one line: the middle).
+/// Fairleads at deck level (z = depth − draft = 27 − 12 = 15 m, seed Table 1) on the port side
+/// (y = +B/2 = +25 m); bollards at `quay_y` + the table's distance behind the fender line, at
+/// `bollard_z` above still water. Every line gets `tail` when one is given.
+pub fn default_lines(
+    pattern: &LinePattern,
+    tail: Option<&TailSpec>,
+    quay_y: f64,
+    bollard_z: f64,
+) -> Vec<LineSpec> {
     /// (group, count, fairlead x range, bollard x range, bollard distance behind the fender line).
     type Group = (&'static str, usize, [f64; 2], [f64; 2], f64);
     let groups: [Group; 6] = [
-        ("head", 3, [135.0, 140.0], [185.0, 200.0], 40.0),
-        ("breast-fwd", 3, [95.0, 110.0], [100.0, 115.0], 45.0),
-        ("spring-fwd", 2, [40.0, 50.0], [-10.0, -20.0], 8.0),
-        ("spring-aft", 2, [-40.0, -50.0], [10.0, 20.0], 8.0),
-        ("breast-aft", 3, [-95.0, -110.0], [-100.0, -115.0], 45.0),
-        ("stern", 3, [-130.0, -138.0], [-180.0, -195.0], 40.0),
+        ("head", pattern.head, [135.0, 140.0], [185.0, 200.0], 40.0),
+        (
+            "breast-fwd",
+            pattern.breast,
+            [95.0, 110.0],
+            [100.0, 115.0],
+            45.0,
+        ),
+        (
+            "spring-fwd",
+            pattern.spring,
+            [40.0, 50.0],
+            [-10.0, -20.0],
+            8.0,
+        ),
+        (
+            "spring-aft",
+            pattern.spring,
+            [-40.0, -50.0],
+            [10.0, 20.0],
+            8.0,
+        ),
+        (
+            "breast-aft",
+            pattern.breast,
+            [-95.0, -110.0],
+            [-100.0, -115.0],
+            45.0,
+        ),
+        (
+            "stern",
+            pattern.head,
+            [-130.0, -138.0],
+            [-180.0, -195.0],
+            40.0,
+        ),
     ];
     let mut out = Vec::new();
     for (group, n, fx, bx, by) in groups {
         for i in 0..n {
-            let s = i as f64 / (n - 1) as f64;
+            // Spread evenly over the group's ranges; one line sits in the middle.
+            let s = if n == 1 {
+                0.5
+            } else {
+                i as f64 / (n - 1) as f64
+            };
             out.push(LineSpec {
                 name: format!("{group}-{}", i + 1),
                 group: group.to_string(),
@@ -663,17 +864,61 @@ pub fn default_lines(quay_y: f64, bollard_z: f64) -> Vec<LineSpec> {
                 pretension: None,
                 c1: HMPE_C1,
                 c2: HMPE_C2,
+                tail: tail.copied(),
             });
         }
     }
     out
 }
 
+/// How many lines the default layout ([`default_lines`]) puts in each group, per end of the
+/// ship: `head` head lines forward and as many stern lines aft, `breast` breast lines at each
+/// end, `spring` spring lines at each end. Default 3 : 3 : 2, the 16 lines of the seed paper's
+/// "3:3:2:2"; 2 : 2 : 1 gives 10 lines and 4 : 4 : 2 gives 20.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinePattern {
+    /// Head lines (and as many stern lines).
+    pub head: usize,
+    /// Breast lines at each end.
+    pub breast: usize,
+    /// Spring lines at each end.
+    pub spring: usize,
+}
+
+impl Default for LinePattern {
+    fn default() -> Self {
+        Self {
+            head: 3,
+            breast: 3,
+            spring: 2,
+        }
+    }
+}
+
+impl LinePattern {
+    /// Total number of lines: 2 × (head + breast + spring).
+    pub fn count(&self) -> usize {
+        2 * (self.head + self.breast + self.spring)
+    }
+
+    /// Checks that every group has at least one line.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.head == 0 || self.breast == 0 || self.spring == 0 {
+            return Err(format!(
+                "moorings.pattern {}:{}:{}: every group needs at least one line",
+                self.head, self.breast, self.spring
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Four SUC2500H fenders on the port side at x = −90, −30, +30, +90 m, at the waterline (z = 0),
 /// faces placed by the pretension equilibrium ([`MooringSystem::new`]). The fender positions are an
 /// assumption (breasting dolphins inside the parallel body, hydro-model.md §3.2 keeps the layout
 /// configurable).
-pub fn default_fenders() -> Vec<FenderSpec> {
+pub fn default_fenders(curve: &[[f64; 2]]) -> Vec<FenderSpec> {
     [-90.0, -30.0, 30.0, 90.0]
         .iter()
         .enumerate()
@@ -683,7 +928,7 @@ pub fn default_fenders() -> Vec<FenderSpec> {
             face_y: None,
             height: SUC2500H_HEIGHT,
             rated_reaction: SUC2500H_RATED_REACTION,
-            curve: CELL_FENDER_CURVE.to_vec(),
+            curve: curve.to_vec(),
             friction: PANEL_FRICTION,
             damping: 0.0,
         })
@@ -785,6 +1030,7 @@ mod tests {
             pretension: Some(1.0e5),
             c1: HMPE_C1,
             c2: HMPE_C2,
+            tail: None,
         };
         let cog = Vector3::new(0.0, 0.0, 0.0);
         let line = MooringLine::new(&spec, &cog).unwrap();
@@ -808,6 +1054,154 @@ mod tests {
         let len: f64 = (Vector3::new(0.0, 48.5, -10.0)).norm();
         let eps = len / line.unstretched - 1.0;
         assert!((t2 - 1.2e6 * (HMPE_C1 * eps + HMPE_C2 * eps * eps)).abs() < 1e-6 * t2);
+    }
+
+    /// A line of 50 m between fairlead and bollard, along +y.
+    fn straight_line(c2: f64, tail: Option<TailSpec>) -> LineSpec {
+        LineSpec {
+            name: "l".into(),
+            group: String::new(),
+            fairlead: [0.0, 25.0, 0.0],
+            bollard: [0.0, 75.0, 0.0],
+            mbl: 1.2e6,
+            pretension: Some(1.0e5),
+            c1: 30.0,
+            c2,
+            tail,
+        }
+    }
+
+    #[test]
+    fn a_linear_line_with_a_linear_tail_is_two_springs_in_series() {
+        let tail = TailSpec::default();
+        let line = MooringLine::new(&straight_line(0.0, Some(tail)), &Vector3::zeros()).unwrap();
+        // k = EA/L of each part; in series 1/k = 1/k_line + 1/k_tail.
+        let tail_mbl = NYLON_TAIL_MBL_FACTOR * 1.2e6;
+        let compliance =
+            line.unstretched / (1.2e6 * 30.0) + NYLON_TAIL_LENGTH / (tail_mbl * NYLON_TAIL_C1);
+        let slack = line.unstretched + NYLON_TAIL_LENGTH;
+        // At the definition length the tension is the pretension.
+        let t0 = line.tension_at(50.0);
+        assert!((t0 - 1.0e5).abs() < 1e-6, "{t0}");
+        for stretch in [0.01, 0.3, 1.0, 2.5] {
+            let t = line.tension_at(slack + stretch);
+            let exact = stretch / compliance;
+            assert!((t - exact).abs() < 1e-9 * exact, "{t} vs {exact}");
+        }
+        assert_eq!(line.tension_at(slack - 1e-3), 0.0);
+        // The tail softens the line: 0.5 m beyond the berth position the tension rises by
+        // k_series/k_line of the bare line's rise (about 0.50 for these two).
+        let bare = MooringLine::new(&straight_line(0.0, None), &Vector3::zeros()).unwrap();
+        let k_line = 1.2e6 * 30.0 / bare.unstretched;
+        let ratio = (line.tension_at(50.5) - 1.0e5) / (bare.tension_at(50.5) - 1.0e5);
+        let expected = 1.0 / (compliance * k_line);
+        assert!(
+            (ratio - expected).abs() < 1e-9 && ratio < 0.6,
+            "{ratio} vs {expected}"
+        );
+    }
+
+    #[test]
+    fn a_tail_on_an_hmpe_line_shares_one_tension() {
+        let tail = TailSpec::default();
+        let line =
+            MooringLine::new(&straight_line(HMPE_C2, Some(tail)), &Vector3::zeros()).unwrap();
+        assert!((line.tension_at(50.0) - 1.0e5).abs() < 1e-6);
+        for len in [50.2, 50.8, 51.5] {
+            let t = line.tension_at(len);
+            // Line stretch from its law + tail stretch from its law = the total stretch.
+            let eps = strain_at(t / 1.2e6, 30.0, HMPE_C2);
+            let eps_t = t / (NYLON_TAIL_MBL_FACTOR * 1.2e6 * NYLON_TAIL_C1);
+            let total = line.unstretched * (1.0 + eps) + NYLON_TAIL_LENGTH * (1.0 + eps_t);
+            assert!((total - len).abs() < 1e-9, "{total} vs {len}");
+        }
+        // A tail longer than the line is an error that names the line.
+        let long = TailSpec {
+            length: 60.0,
+            ..TailSpec::default()
+        };
+        let e = MooringLine::new(&straight_line(HMPE_C2, Some(long)), &Vector3::zeros())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("\"l\"") && e.contains("tail is longer"), "{e}");
+    }
+
+    #[test]
+    fn patterns_give_ten_sixteen_and_twenty_lines_in_equilibrium() {
+        for (pattern, n) in [
+            (
+                LinePattern {
+                    head: 2,
+                    breast: 2,
+                    spring: 1,
+                },
+                10,
+            ),
+            (LinePattern::default(), 16),
+            (
+                LinePattern {
+                    head: 4,
+                    breast: 4,
+                    spring: 2,
+                },
+                20,
+            ),
+        ] {
+            assert_eq!(pattern.count(), n);
+            let lines = default_lines(&pattern, Some(&TailSpec::default()), 28.0, 5.0);
+            assert_eq!(lines.len(), n);
+            let sys = MooringSystem::new(
+                &lines,
+                &default_fenders(&CELL_FENDER_CURVE),
+                &Vector3::zeros(),
+                &Vector6::zeros(),
+            )
+            .unwrap();
+            let f = sys.load(&Vector6::zeros(), &Vector6::zeros());
+            assert!(f[1].abs() < 1.0, "{n} lines: {f}");
+            let st = sys.state(&Vector6::zeros(), &Vector6::zeros());
+            assert!(st.tensions.iter().all(|t| (t - 0.08 * 1.2e6).abs() < 1e-3));
+        }
+        // One spring per end sits in the middle of the spring ranges.
+        let one = default_lines(
+            &LinePattern {
+                head: 2,
+                breast: 2,
+                spring: 1,
+            },
+            None,
+            28.0,
+            5.0,
+        );
+        let spring = one.iter().find(|l| l.group == "spring-fwd").unwrap();
+        assert_eq!(spring.fairlead[0], 45.0);
+        assert_eq!(spring.bollard[0], -15.0);
+        assert!(
+            LinePattern {
+                head: 1,
+                breast: 0,
+                spring: 1
+            }
+            .validate()
+            .is_err()
+        );
+    }
+
+    #[test]
+    fn the_cone_shape_curve_is_rated_at_the_cell_deflection() {
+        let last = CONE_SHAPE_FENDER_CURVE[15];
+        assert!((last[0] - 52.5 * 72.0 / 72.0).abs() < 1e-12 && last[1] == 1.32);
+        let rated = CONE_SHAPE_FENDER_CURVE[14];
+        assert!((rated[0] - 70.0 * 52.5 / 72.0).abs() < 1e-12 && rated[1] == 1.0);
+        let spec = FenderSpec {
+            curve: CONE_SHAPE_FENDER_CURVE.to_vec(),
+            ..default_fenders(&CELL_FENDER_CURVE)[0].clone()
+        };
+        let f = Fender::new(&spec, &Vector3::zeros(), Some(0.0)).unwrap();
+        // R_r at 35 % of the cone table = 25.52 % here; the buckling dip 0.68 R_r at 43.75 %.
+        let at = |pct: f64| f.reaction_at(pct / 100.0 * spec.height) / spec.rated_reaction;
+        assert!((at(35.0 * 52.5 / 72.0) - 1.0).abs() < 1e-12);
+        assert!((at(60.0 * 52.5 / 72.0) - 0.68).abs() < 1e-12);
     }
 
     #[test]
@@ -836,7 +1230,7 @@ mod tests {
 
     #[test]
     fn fender_is_compression_only_with_rated_point() {
-        let spec = &default_fenders()[0];
+        let spec = &default_fenders(&CELL_FENDER_CURVE)[0];
         let cog = Vector3::zeros();
         let f = Fender::new(spec, &cog, Some(25.0)).unwrap();
         assert_eq!(f.reaction_at(-0.1), 0.0);
@@ -889,7 +1283,7 @@ mod tests {
 
     #[test]
     fn default_layout_is_sixteen_lines_in_equilibrium() {
-        let lines = default_lines(28.0, 5.0);
+        let lines = default_lines(&LinePattern::default(), None, 28.0, 5.0);
         assert_eq!(lines.len(), 16);
         let counts: Vec<usize> = [
             "head",
@@ -904,7 +1298,13 @@ mod tests {
         .collect();
         assert_eq!(counts, [3, 3, 2, 2, 3, 3]);
         let cog = Vector3::new(0.0, 0.0, 0.0);
-        let sys = MooringSystem::new(&lines, &default_fenders(), &cog, &Vector6::zeros()).unwrap();
+        let sys = MooringSystem::new(
+            &lines,
+            &default_fenders(&CELL_FENDER_CURVE),
+            &cog,
+            &Vector6::zeros(),
+        )
+        .unwrap();
         let f = sys.load(&Vector6::zeros(), &Vector6::zeros());
         // Sway balanced by the fender pre-compression.
         assert!(f[1].abs() < 1.0, "{f}");

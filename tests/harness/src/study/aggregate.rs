@@ -269,6 +269,9 @@ pub struct Extremes {
 /// One condition of `study.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ConditionResult {
+    /// The case variant of a grid with variants.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<String>,
     /// H4% (m).
     pub h4: f64,
     /// Tp (s).
@@ -492,6 +495,7 @@ pub fn condition_result(
         })
         .collect();
     Ok(ConditionResult {
+        variant: c.variant.clone(),
         h4: c.h4,
         tp: c.tp,
         heading: c.heading,

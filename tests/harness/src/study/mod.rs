@@ -5,8 +5,12 @@
 //!   `"grid": {"h4": [m], "tp": [s], "heading": [deg], "seeds": [..], "gamma": 3.3}` (`gamma`
 //!   optional, the JONSWAP peak enhancement of every condition), and optionally `"wind": [{..}]`
 //!   and `"current": [{..}]` lists ([`WindCase`], [`CurrentCase`]) as further axes.
-//! * **A condition** is one (H4%, Tp, heading[, wind][, current]), in grid order (H4% outermost,
-//!   current innermost).
+//! * **Variants.** `"grid": {"variants": [{"name", "description", "case": {..}}]}` runs the whole
+//!   grid once per variant of the case: each `case` is a JSON merge patch (RFC 7386) of the study
+//!   file's case fields, e.g. `{"moorings": {"pattern": {"head": 2, "breast": 2, "spring": 1}}}`
+//!   ([`Variant`]).
+//! * **A condition** is one ([variant, ]H4%, Tp, heading[, wind][, current]), in grid order
+//!   (variant outermost, current innermost).
 //!   **A job** is one (condition, seed): one `aqwa-harness run` of a one-sea-state case with every
 //!   mode of the study. The wave seed of a job is the grid's seed itself, so every mode of a job
 //!   sees the same waves (common random numbers) and a job's result depends on its condition and
@@ -70,6 +74,67 @@ pub struct Grid {
     /// Currents to run (the innermost axis); empty = the case's `current` (or none).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub current: Vec<CurrentCase>,
+    /// Variants of the case to run (the outermost axis); empty = the case as given.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub variants: Vec<Variant>,
+}
+
+/// One variant of a study's case: a name, what it changes and why (with its source), and the
+/// change itself as a JSON merge patch (RFC 7386) of the study file's case fields: objects merge
+/// key by key, any other value replaces, `null` removes (back to the default).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variant {
+    /// Short name, also the start of its conditions' folder names (letters, digits, `-`, `_`).
+    pub name: String,
+    /// What differs from the study's case, and its source.
+    pub description: String,
+    /// The merge patch of the case fields.
+    pub case: serde_json::Map<String, serde_json::Value>,
+}
+
+/// Case fields every variant shares: the statistics of a study compare its conditions record
+/// for record, so these come from the study file alone.
+const SHARED_FIELDS: [&str; 6] = ["name", "duration", "dt", "transient", "modes", "sea_states"];
+
+impl Variant {
+    /// Checks the name and that the patch leaves the shared fields alone.
+    fn validate(&self) -> Result<(), String> {
+        let ok = |c: char| c.is_ascii_alphanumeric() || c == '-' || c == '_';
+        if self.name.is_empty() || !self.name.chars().all(ok) {
+            return Err(format!(
+                "grid.variants: name {:?} must be non-empty letters, digits, '-' or '_'",
+                self.name
+            ));
+        }
+        if let Some(k) = SHARED_FIELDS.iter().find(|k| self.case.contains_key(**k)) {
+            return Err(format!(
+                "grid.variants[{}]: {k} is shared by every variant; set it in the study's case fields",
+                self.name
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Applies the JSON merge patch `patch` to `target` (RFC 7386, section 2).
+fn merge_patch(target: &mut serde_json::Value, patch: &serde_json::Value) {
+    let serde_json::Value::Object(fields) = patch else {
+        *target = patch.clone();
+        return;
+    };
+    if !target.is_object() {
+        *target = serde_json::Value::Object(serde_json::Map::new());
+    }
+    if let serde_json::Value::Object(t) = target {
+        for (k, v) in fields {
+            if v.is_null() {
+                t.remove(k);
+            } else {
+                merge_patch(t.entry(k.clone()).or_insert(serde_json::Value::Null), v);
+            }
+        }
+    }
 }
 
 fn default_gamma() -> f64 {
@@ -123,13 +188,22 @@ impl Grid {
                 return Err(format!("grid.current: {} is given twice", c.label()));
             }
         }
+        for (i, v) in self.variants.iter().enumerate() {
+            v.validate()?;
+            if self.variants[..i].iter().any(|o| o.name == v.name) {
+                return Err(format!("grid.variants: {:?} is given twice", v.name));
+            }
+        }
         Ok(())
     }
 }
 
 /// One sea state of the grid.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Condition {
+    /// The case variant of a grid with variants (`null` = the case as given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<String>,
     /// H4% (m).
     pub h4: f64,
     /// Tp (s).
@@ -148,6 +222,7 @@ impl Condition {
     /// A sea-state condition without a wind or current axis.
     pub fn sea(h4: f64, tp: f64, heading: f64) -> Self {
         Self {
+            variant: None,
             h4,
             tp,
             heading,
@@ -156,10 +231,15 @@ impl Condition {
         }
     }
 
-    /// The condition's folder name under `runs/`: `h4-0.8m_tp-9s_heading-90deg`, followed by
-    /// `_wind-15ms-270deg` and `_current-0.5ms-270deg` on a grid with those axes.
+    /// The condition's folder name under `runs/`: `h4-0.8m_tp-9s_heading-90deg`, after
+    /// `variant-NAME_` and followed by `_wind-15ms-270deg` and `_current-0.5ms-270deg` on a grid
+    /// with those axes.
     pub fn label(&self) -> String {
-        let mut l = format!(
+        let mut l = self
+            .variant
+            .as_ref()
+            .map_or_else(String::new, |v| format!("variant-{v}_"));
+        l += &format!(
             "h4-{}m_tp-{}s_heading-{}deg",
             self.h4, self.tp, self.heading
         );
@@ -190,6 +270,10 @@ pub struct Study {
     pub case: Case,
     /// The grid.
     pub grid: Grid,
+    /// The case of each of `grid.variants`, in order: the study's case fields with the variant's
+    /// patch applied, read as a case file in the study file's folder.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub variant_cases: Vec<Case>,
 }
 
 /// `--shard I/N`: the I-th (1-based) of N slices of the job list.
@@ -260,28 +344,49 @@ remove sea_states"
         let grid: Grid =
             serde_json::from_value(grid).map_err(|e| err(0, 0, format!("grid: {e}")))?;
         grid.validate().map_err(|m| err(0, 0, m))?;
+        let mut variant_cases = Vec::with_capacity(grid.variants.len());
+        for v in &grid.variants {
+            let mut value = serde_json::Value::Object(fields.clone());
+            merge_patch(&mut value, &serde_json::Value::Object(v.case.clone()));
+            let case = Case::from_value_at(value, path).map_err(|e| CaseError {
+                message: format!("grid.variants[{}]: {}", v.name, e.message),
+                ..e
+            })?;
+            variant_cases.push(case);
+        }
         let case = Case::from_value_at(serde_json::Value::Object(fields), path)?;
-        for (axis, given) in [
-            ("wind", !grid.wind.is_empty() && case.wind.is_some()),
-            (
-                "current",
-                !grid.current.is_empty() && case.current.is_some(),
-            ),
-        ] {
-            if given {
-                return Err(err(
-                    0,
-                    0,
-                    format!("{axis} is given both in the case fields and as grid.{axis}: keep one"),
-                ));
+        for c in std::iter::once(&case).chain(&variant_cases) {
+            for (axis, given) in [
+                ("wind", !grid.wind.is_empty() && c.wind.is_some()),
+                ("current", !grid.current.is_empty() && c.current.is_some()),
+            ] {
+                if given {
+                    return Err(err(
+                        0,
+                        0,
+                        format!(
+                            "{axis} is given both in the case fields and as grid.{axis}: keep one"
+                        ),
+                    ));
+                }
             }
         }
-        Ok(Self { case, grid })
+        Ok(Self {
+            case,
+            grid,
+            variant_cases,
+        })
     }
 
-    /// The conditions, H4% outermost, then Tp, heading, wind and current, each in grid order.
+    /// The conditions, variant outermost, then H4%, Tp, heading, wind and current, each in grid
+    /// order.
     pub fn conditions(&self) -> Vec<Condition> {
         let g = &self.grid;
+        let variants: Vec<Option<String>> = if g.variants.is_empty() {
+            vec![None]
+        } else {
+            g.variants.iter().map(|v| Some(v.name.clone())).collect()
+        };
         let winds: Vec<Option<WindCase>> = if g.wind.is_empty() {
             vec![None]
         } else {
@@ -293,16 +398,19 @@ remove sea_states"
             g.current.iter().copied().map(Some).collect()
         };
         let mut v = Vec::new();
-        for &h4 in &g.h4 {
-            for &tp in &g.tp {
-                for &heading in &g.heading {
-                    for &wind in &winds {
-                        for &current in &currents {
-                            v.push(Condition {
-                                wind,
-                                current,
-                                ..Condition::sea(h4, tp, heading)
-                            });
+        for variant in &variants {
+            for &h4 in &g.h4 {
+                for &tp in &g.tp {
+                    for &heading in &g.heading {
+                        for &wind in &winds {
+                            for &current in &currents {
+                                v.push(Condition {
+                                    variant: variant.clone(),
+                                    wind,
+                                    current,
+                                    ..Condition::sea(h4, tp, heading)
+                                });
+                            }
                         }
                     }
                 }
@@ -326,8 +434,8 @@ remove sea_states"
 
     /// The case one job runs: the study's case with the job's one sea state.
     pub fn job_case(&self, job: &Job) -> Case {
-        let c = self.conditions()[job.condition];
-        let mut case = self.case.clone();
+        let c = self.conditions().swap_remove(job.condition);
+        let mut case = self.variant_case(c.variant.as_deref()).clone();
         case.sea_states = vec![SeaState {
             name: format!("{}_seed-{}", c.label(), job.seed),
             h4: c.h4,
@@ -344,6 +452,13 @@ remove sea_states"
         }
         case.source = None;
         case
+    }
+
+    /// The case of the variant named `name` (`None`, or a name not in the grid: the study's own).
+    pub fn variant_case(&self, name: Option<&str>) -> &Case {
+        name.and_then(|n| self.grid.variants.iter().position(|v| v.name == n))
+            .and_then(|i| self.variant_cases.get(i))
+            .unwrap_or(&self.case)
     }
 
     /// The job's folder under `out`: `runs/<condition>/seed-<seed>`.
@@ -465,7 +580,7 @@ pub fn run(study: &Study, opts: &StudyOptions) -> anyhow::Result<Option<aggregat
         match r.into_inner().unwrap_or_else(|e| e.into_inner()) {
             Some(Ok(s)) => stats.push(s),
             Some(Err(e)) => {
-                let c = conditions[job.condition];
+                let c = &conditions[job.condition];
                 return Err(e.context(format!(
                     "job H4% {} m, Tp {} s, heading {} deg, seed {} failed",
                     c.h4, c.tp, c.heading, job.seed
@@ -538,7 +653,7 @@ pub fn merge(
             .iter()
             .filter(|s| s.condition == job.condition && s.seed == job.seed)
             .collect();
-        let c = conditions[job.condition];
+        let c = &conditions[job.condition];
         match found.as_slice() {
             [one] => ordered.push((*one).clone()),
             [] => bail!(
@@ -794,6 +909,138 @@ mod tests {
             (&s.case.plugin.active_config, &s.case.plugin.passive_config),
             (&d.plugin.active_config, &d.plugin.passive_config)
         );
+    }
+
+    #[test]
+    fn merge_patch_follows_rfc_7386() {
+        // RFC 7386 appendix A, a few of its cases.
+        let case = |t: &str, p: &str, r: &str| {
+            let mut v: serde_json::Value = serde_json::from_str(t).unwrap();
+            merge_patch(&mut v, &serde_json::from_str(p).unwrap());
+            assert_eq!(
+                v,
+                serde_json::from_str::<serde_json::Value>(r).unwrap(),
+                "{t} + {p}"
+            );
+        };
+        case(r#"{"a":"b"}"#, r#"{"a":"c"}"#, r#"{"a":"c"}"#);
+        case(r#"{"a":"b"}"#, r#"{"b":"c"}"#, r#"{"a":"b","b":"c"}"#);
+        case(r#"{"a":"b"}"#, r#"{"a":null}"#, r#"{}"#);
+        case(r#"{"a":["b"]}"#, r#"{"a":"c"}"#, r#"{"a":"c"}"#);
+        case(
+            r#"{"a":{"b":"c"}}"#,
+            r#"{"a":{"b":"d","c":null}}"#,
+            r#"{"a":{"b":"d"}}"#,
+        );
+        case(r#"{"a":[{"b":"c"}]}"#, r#"{"a":[1]}"#, r#"{"a":[1]}"#);
+        case(r#"{"e":null}"#, r#"{"a":1}"#, r#"{"e":null,"a":1}"#);
+        case(r#"[1,2]"#, r#"{"a":"b","c":null}"#, r#"{"a":"b"}"#);
+    }
+
+    #[test]
+    fn variants_are_the_outermost_axis() {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/sensitivity.json");
+        let s = Study::from_file(&p).unwrap();
+        let names: Vec<&str> = s.grid.variants.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "lines16",
+                "lines10",
+                "lines20",
+                "tails16",
+                "cone_fenders",
+                "depth25"
+            ]
+        );
+        let c = s.conditions();
+        let per_variant = s.grid.h4.len() * s.grid.tp.len() * s.grid.heading.len();
+        assert_eq!(c.len(), 6 * per_variant);
+        assert_eq!(c[0].variant.as_deref(), Some("lines16"));
+        assert_eq!(c[per_variant].variant.as_deref(), Some("lines10"));
+        assert_eq!(
+            c[per_variant].label(),
+            "variant-lines10_h4-0.8m_tp-6.2s_heading-90deg"
+        );
+        let labels: std::collections::BTreeSet<String> = c.iter().map(|c| c.label()).collect();
+        assert_eq!(labels.len(), c.len());
+        // Each job runs its variant's case: the line count, the tails, the fender curve, the
+        // depth of the database.
+        let job = |variant: usize| {
+            s.job_case(&Job {
+                condition: variant * per_variant,
+                seed: 1,
+            })
+        };
+        let count = |k: usize| job(k).moorings.lines().len();
+        assert_eq!([count(0), count(1), count(2), count(3)], [16, 10, 20, 16]);
+        assert!(job(0).moorings.lines().iter().all(|l| l.tail.is_none()));
+        assert!(job(3).moorings.lines().iter().all(|l| l.tail.is_some()));
+        assert_eq!(
+            job(4).moorings.fenders()[0].curve,
+            crate::moorings::CONE_SHAPE_FENDER_CURVE.to_vec()
+        );
+        assert_eq!(job(0).hydro, None);
+        let deep = job(5).hydro.unwrap();
+        assert_eq!(deep.water_depth_m, Some(25.0));
+        // the variant's relative database path resolves from the study file's folder
+        assert!(deep.wamit.unwrap().is_absolute());
+        assert_eq!(job(5).vessel.roll_period_s, Some(14.92));
+        // every variant shares the study's name, record and modes
+        for k in 0..6 {
+            let j = job(k);
+            assert_eq!(
+                (j.duration, j.transient),
+                (s.case.duration, s.case.transient)
+            );
+            assert_eq!(j.modes, s.case.modes);
+        }
+        // a study without variants serialises its conditions as before (no variant key)
+        let plain = serde_json::to_value(Condition::sea(0.8, 9.0, 90.0)).unwrap();
+        assert!(!plain.as_object().unwrap().contains_key("variant"));
+    }
+
+    #[test]
+    fn bad_variants_name_the_variant_and_cause() {
+        let grid = |variants: &str| {
+            study_text("").replace(
+                "\"grid\": {",
+                &format!("\"grid\": {{\"variants\": {variants}, "),
+            )
+        };
+        for (name, variants, expect) in [
+            (
+                "v_shared",
+                r#"[{"name": "a", "description": "", "case": {"duration": 60}}]"#,
+                "grid.variants[a]: duration is shared by every variant",
+            ),
+            (
+                "v_twice",
+                r#"[{"name": "a", "description": "", "case": {}}, {"name": "a", "description": "", "case": {}}]"#,
+                "grid.variants: \"a\" is given twice",
+            ),
+            (
+                "v_name",
+                r#"[{"name": "a b", "description": "", "case": {}}]"#,
+                "must be non-empty letters",
+            ),
+            (
+                "v_bad_case",
+                r#"[{"name": "few", "description": "", "case": {"moorings": {"pattern": {"head": 0, "breast": 1, "spring": 1}}}}]"#,
+                "grid.variants[few]: moorings.pattern 0:1:1: every group needs at least one line",
+            ),
+            (
+                "v_both",
+                r#"[{"name": "both", "description": "", "case": {"moorings": {"tails": {}, "lines": []}}}]"#,
+                "grid.variants[both]: moorings.pattern/tails shapes the default lines",
+            ),
+        ] {
+            let f = write_study(name, &grid(variants));
+            let e = Study::from_file(&f).unwrap_err().to_string();
+            assert!(e.contains(expect), "{name}: {e}");
+            assert!(e.contains(&f.display().to_string()), "{name}: {e}");
+            let _ = std::fs::remove_dir_all(f.parent().unwrap());
+        }
     }
 
     #[test]

@@ -106,6 +106,14 @@ pub fn markdown(s: &StudyResult) -> String {
         list(&g.heading),
         g.gamma
     );
+    if !g.variants.is_empty() {
+        let _ = writeln!(o, "- Variants of the case (each runs the whole grid):\n");
+        let _ = writeln!(o, "  | variant | what differs |\n  |---|---|");
+        for v in &g.variants {
+            let _ = writeln!(o, "  | {} | {} |", v.name, v.description);
+        }
+        let _ = writeln!(o);
+    }
     if !g.wind.is_empty() || !g.current.is_empty() {
         let labels = |v: Vec<String>| v.join(", ");
         let _ = writeln!(
@@ -223,6 +231,13 @@ so they are empty.\n"
         "Active against conventional, mean reduction over the moving DOFs with its 95 % interval; \
 one column per heading.\n"
     );
+    if let Some(v) = s.grid.variants.first() {
+        let _ = writeln!(
+            o,
+            "The plots show the first variant, `{}`; the tables above compare every variant.\n",
+            v.name
+        );
+    }
     for (p, what) in PLOTS
         .iter()
         .zip(["against Tp", "against H4%", "by band, against Tp"])
@@ -240,9 +255,17 @@ fn axes(s: &StudyResult) -> (bool, bool) {
     )
 }
 
-/// A condition table's leading header cells: H4%, Tp, heading, and wind and current when the
-/// grid has those axes.
+/// Whether the study's conditions have a variant axis.
+fn has_variants(s: &StudyResult) -> bool {
+    s.conditions.iter().any(|c| c.variant.is_some())
+}
+
+/// A condition table's leading header cells: the variant, H4%, Tp, heading, and wind and
+/// current, each when the grid has that axis.
 fn head(o: &mut String, s: &StudyResult) {
+    if has_variants(s) {
+        let _ = write!(o, "| variant ");
+    }
     let _ = write!(o, "| H4% (m) | Tp (s) | heading (°) |");
     let (w, c) = axes(s);
     if w {
@@ -257,7 +280,8 @@ fn head(o: &mut String, s: &StudyResult) {
 fn rule(s: &StudyResult) -> String {
     let (w, c) = axes(s);
     format!(
-        "|---|---|---|{}{}",
+        "{}|---|---|---|{}{}",
+        if has_variants(s) { "|---" } else { "" },
         if w { "---|" } else { "" },
         if c { "---|" } else { "" }
     )
@@ -265,6 +289,9 @@ fn rule(s: &StudyResult) -> String {
 
 /// A condition's leading cells, as [`head`].
 fn cells(o: &mut String, s: &StudyResult, c: &ConditionResult) {
+    if has_variants(s) {
+        let _ = write!(o, "| {} ", c.variant.as_deref().unwrap_or("–"));
+    }
     let _ = write!(o, "| {} | {} | {} |", c.h4, c.tp, c.heading);
     let (w, cu) = axes(s);
     if w {
@@ -429,6 +456,16 @@ impl Axis {
     }
 }
 
+/// The conditions the plots show: every one, or in a study with variants those of the first
+/// variant (the tables compare the variants).
+fn plotted(s: &StudyResult) -> Vec<&ConditionResult> {
+    let first = s.conditions.first().and_then(|c| c.variant.as_ref());
+    s.conditions
+        .iter()
+        .filter(|c| c.variant.as_ref() == first)
+        .collect()
+}
+
 /// A grid of panels: one row per `rows` entry, one column per heading; in each, one line per
 /// series value with 95 % bars.
 fn grid_plot(
@@ -453,7 +490,8 @@ fn grid_plot(
             )
         })
         .collect();
-    let xs: Vec<f64> = s.conditions.iter().map(|c| axis.x(c)).collect();
+    let plotted = plotted(s);
+    let xs: Vec<f64> = plotted.iter().map(|c| axis.x(c)).collect();
     let (x0, x1) = span(&xs, 0.05);
     let cols = headings.len().max(1);
     let (w, h) = (340 * cols as u32 + 40, 230 * rows.len() as u32 + 70);
@@ -471,7 +509,7 @@ fn grid_plot(
         for (r, (row_label, pick)) in rows.iter().enumerate() {
             // One y range per row, 0 included.
             let mut ys = vec![0.0];
-            for c in &s.conditions {
+            for c in &plotted {
                 if let Some(red) = pick(c)
                     && let Some(m) = red.mean
                 {
@@ -508,8 +546,7 @@ fn grid_plot(
                     .map_err(plot_err)?;
                 for (i, &sv) in series.iter().enumerate() {
                     let colour = COLOURS[i % COLOURS.len()];
-                    let mut pts: Vec<(f64, f64, Option<f64>)> = s
-                        .conditions
+                    let mut pts: Vec<(f64, f64, Option<f64>)> = plotted
                         .iter()
                         .filter(|c| c.heading == heading && axis.series(c) == sv)
                         .filter_map(|c| {

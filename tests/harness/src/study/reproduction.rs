@@ -276,11 +276,15 @@ fn compare(d: &Estimate) -> &'static str {
     }
 }
 
-/// `H4% 0.8 m, Tp 9 s, 90°`.
-/// A condition as the tables name it: the sea state, then the wind and current of a study
-/// with those axes (directions in the sea state's `heading` convention).
+/// A condition as the tables name it, `H4% 0.8 m, Tp 9 s, 90°`: the sea state, then the wind
+/// and current of a study with those axes (directions in the sea state's `heading`
+/// convention), after the variant of a study with variants.
 fn label(c: &ConditionResult) -> String {
-    let mut l = format!("H4% {} m, Tp {} s, {}°", c.h4, c.tp, c.heading);
+    let mut l = c
+        .variant
+        .as_ref()
+        .map_or_else(String::new, |v| format!("{v}: "));
+    l += &format!("H4% {} m, Tp {} s, {}°", c.h4, c.tp, c.heading);
     if let Some(w) = &c.wind {
         l += &format!(", wind {}", w.describe());
     }
@@ -820,12 +824,17 @@ fn named_studies(o: &mut String, title: &str, intro: &str, v: &[LoadedStudy]) {
     );
     for s in v {
         for c in &s.result.conditions {
+            let differs = c
+                .variant
+                .as_ref()
+                .and_then(|n| s.result.grid.variants.iter().find(|v| &v.name == n))
+                .map_or(s.description.as_str(), |v| v.description.as_str());
             let _ = writeln!(
                 o,
                 "| [{}]({}/report.md) | {} | {} | {} | {} | {} |",
                 s.name,
                 s.link,
-                s.description,
+                differs,
                 label(c),
                 cell(condition_reduction(c, "conventional", "range")),
                 cell(condition_reduction(c, "conventional", "std")),

@@ -1162,6 +1162,30 @@ mod tests {
             let st = sys.state(&Vector6::zeros(), &Vector6::zeros());
             assert!(st.tensions.iter().all(|t| (t - 0.08 * 1.2e6).abs() < 1e-3));
         }
+        // Pulled 0.3 m off the quay, more lines pull back harder, and tails soften the berth.
+        let pull_back = |pattern: &LinePattern, tail: Option<&TailSpec>| {
+            let sys = MooringSystem::new(
+                &default_lines(pattern, tail, 28.0, 5.0),
+                &default_fenders(&CELL_FENDER_CURVE),
+                &Vector3::zeros(),
+                &Vector6::zeros(),
+            )
+            .unwrap();
+            let mut p = Vector6::zeros();
+            p[1] = -0.3;
+            sys.load(&p, &Vector6::zeros())[1]
+        };
+        let ten = LinePattern { head: 2, breast: 2, spring: 1 };
+        let twenty = LinePattern { head: 4, breast: 4, spring: 2 };
+        let sixteen = LinePattern::default();
+        let (f10, f16, f20) = (
+            pull_back(&ten, None),
+            pull_back(&sixteen, None),
+            pull_back(&twenty, None),
+        );
+        assert!(0.0 < f10 && f10 < f16 && f16 < f20, "{f10} {f16} {f20}");
+        let tailed = pull_back(&sixteen, Some(&TailSpec::default()));
+        assert!(0.0 < tailed && tailed < f16, "{tailed} vs {f16}");
         // One spring per end sits in the middle of the spring ranges.
         let one = default_lines(
             &LinePattern {

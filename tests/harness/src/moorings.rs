@@ -1175,8 +1175,16 @@ mod tests {
             p[1] = -0.3;
             sys.load(&p, &Vector6::zeros())[1]
         };
-        let ten = LinePattern { head: 2, breast: 2, spring: 1 };
-        let twenty = LinePattern { head: 4, breast: 4, spring: 2 };
+        let ten = LinePattern {
+            head: 2,
+            breast: 2,
+            spring: 1,
+        };
+        let twenty = LinePattern {
+            head: 4,
+            breast: 4,
+            spring: 2,
+        };
         let sixteen = LinePattern::default();
         let (f10, f16, f20) = (
             pull_back(&ten, None),

@@ -16,10 +16,9 @@ fn every_sensitivity_variant_runs_with_a_berth_of_its_own() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let study = Study::from_file(&dir.join("cases/sensitivity.json")).unwrap();
     // the 25 m database with its meta.json reference point and depth
-    let meta: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("data/lng_h25/meta.json")).unwrap(),
-    )
-    .unwrap();
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("data/lng_h25/meta.json")).unwrap())
+            .unwrap();
     let deep = study.variant_case(Some("depth25")).hydro.clone().unwrap();
     assert!(deep.wamit.as_ref().unwrap().ends_with("data/lng_h25/lng"));
     assert_eq!(deep.water_depth_m, meta["water_depth_m"].as_f64());
@@ -55,13 +54,17 @@ fn every_sensitivity_variant_runs_with_a_berth_of_its_own() {
             String::from_utf8_lossy(&o.stdout),
             String::from_utf8_lossy(&o.stderr)
         );
-        let s: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(job.join("run/summary.json")).unwrap(),
-        )
-        .unwrap();
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(job.join("run/summary.json")).unwrap())
+                .unwrap();
         let db = &s["run_info"]["hydro_database"];
         let depth = db["water_depth_m"].as_f64().unwrap();
-        assert_eq!(depth, if v.name == "depth25" { 25.0 } else { 15.0 }, "{}", v.name);
+        assert_eq!(
+            depth,
+            if v.name == "depth25" { 25.0 } else { 15.0 },
+            "{}",
+            v.name
+        );
         let std = s["sea_states"][0]["modes"]["conventional"]["sway"]["std"]
             .as_f64()
             .unwrap();

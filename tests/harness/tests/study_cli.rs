@@ -252,7 +252,7 @@ fn bad_arguments_and_study_files_are_usage_errors() {
 
 #[test]
 fn the_committed_study_reports_are_their_rerenders() {
-    for name in ["paper", "paper_wind_current", "model_test"] {
+    for name in ["paper", "paper_wind_current", "model_test", "sensitivity"] {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../docs/studies")
             .join(name);

@@ -843,6 +843,59 @@ fn named_studies(o: &mut String, title: &str, intro: &str, v: &[LoadedStudy]) {
         }
     }
     let _ = writeln!(o);
+    for s in v {
+        variant_spread(o, s);
+    }
+}
+
+/// For a study with variants, one line per variant: the lowest and highest std reduction
+/// against conventional over its conditions, and in how many of them it agrees with "about
+/// 10 %" (the rule of claim 1).
+fn variant_spread(o: &mut String, s: &LoadedStudy) {
+    let variants = &s.result.grid.variants;
+    if variants.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        o,
+        "Std reduction against conventional per variant of {}, lowest … highest over its \
+         conditions, and the conditions whose 95 % interval overlaps {:.0}–{:.0} %:\n",
+        s.name,
+        100.0 * ABOUT_TEN.0,
+        100.0 * ABOUT_TEN.1
+    );
+    for v in variants {
+        let est: Vec<Estimate> = s
+            .result
+            .conditions
+            .iter()
+            .filter(|c| c.variant.as_deref() == Some(v.name.as_str()))
+            .filter_map(|c| condition_reduction(c, "conventional", "std"))
+            .collect();
+        let (lo, hi) = est
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), e| {
+                (a.min(e.mean), b.max(e.mean))
+            });
+        let agree = est
+            .iter()
+            .filter(|e| e.hi() >= ABOUT_TEN.0 && e.lo() <= ABOUT_TEN.1)
+            .count();
+        if est.is_empty() {
+            let _ = writeln!(o, "- `{}`: no condition with a reduction.", v.name);
+        } else {
+            let _ = writeln!(
+                o,
+                "- `{}`: {:+.1} … {:+.1} %; about 10 % in {} of {}.",
+                v.name,
+                100.0 * lo,
+                100.0 * hi,
+                agree,
+                est.len()
+            );
+        }
+    }
+    let _ = writeln!(o);
 }
 
 /// Writes the report, or with `check` compares it with the file; returns whether the file was

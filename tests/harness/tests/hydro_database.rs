@@ -265,3 +265,55 @@ fn database_agrees_with_shared_reference() {
     let gm = ShipModel::lng_default(&own).unwrap().gm;
     assert!((gm / gm_ref - 1.0).abs() < 0.10, "GM {gm} vs {gm_ref}");
 }
+
+/// The 25 m database (`data/lng_h25`) against the default 15 m one and the deep-water
+/// reference: the same hull in deeper water has less heave added mass at the lowest frequency
+/// and less roll added inertia, so the GM that keeps the 14.92 s roll period is lower; and at
+/// h/T = 2.08 it is most of the way to deep water, so the drop is close to the reference's own
+/// 15 m → deep-water drop (its generalised-Wigley hull, GM 8.87 → 7.25 m; measured 0.818
+/// here against 0.817 there).
+#[test]
+fn the_25_m_database_lies_between_15_m_and_deep_water() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/lng_h25");
+    let m25: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("meta.json")).unwrap()).unwrap();
+    assert_eq!(m25["water_depth_m"].as_f64(), Some(25.0));
+    let opts = WamitOptions {
+        rho: 1025.0,
+        g: 9.81,
+        length: 1.0,
+        depth: 25.0,
+        reference_point: Vector3::new(0.0, 0.0, m25["cog_z_above_wl_m"].as_f64().unwrap()),
+    };
+    let deep = wamit::read(&dir.join("lng"), &opts).unwrap();
+    let shallow = HydroDb::lng_default().unwrap();
+    assert_eq!(deep.omega, shallow.omega);
+    let a33 = |db: &HydroDb| db.added_mass[0][(2, 2)];
+    assert!(
+        a33(&deep) < 0.8 * a33(&shallow),
+        "A33 at {} rad/s: {} (25 m) vs {} (15 m)",
+        deep.omega[0],
+        a33(&deep),
+        a33(&shallow)
+    );
+    let gm25 = ShipModel::new(&deep, &ShipParams::lng()).unwrap().gm;
+    let gm15 = ShipModel::lng_default(&shallow).unwrap().gm;
+    assert!(gm25 < gm15, "GM {gm25} (25 m) vs {gm15} (15 m)");
+    let Some(shared) = shared() else { return };
+    let post = |f: &str| -> f64 {
+        let v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(shared.join("hydro-reference").join(f)).unwrap(),
+        )
+        .unwrap();
+        v["GM_for_14.92s_kxx0.35B"].as_f64().unwrap()
+    };
+    let ratio_ref =
+        post("ship_50x12_hinf_ship_deep_post.json") / post("ship_50x12_h15_ship_h15_post.json");
+    let ratio = gm25 / gm15;
+    eprintln!("GM 25 m / 15 m: ours {ratio:.3}; reference deep / 15 m {ratio_ref:.3}");
+    // a different hull form: within ±10 %, as the 15 m GM check above
+    assert!(
+        (ratio / ratio_ref - 1.0).abs() < 0.10,
+        "{ratio} vs {ratio_ref}"
+    );
+}

@@ -424,6 +424,70 @@ pub fn write_summary(
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
 }
 
+/// Appends `x` to `out` in the form of `format!("{x:e}")` (`1.5e-7`, `-2e3`, `0e0`, `NaN`,
+/// `inf`): the shortest digits that read back as `x`, nearest to it, from `zmij`, several
+/// times faster than core::fmt. The text is core::fmt's but for an exact tie between two
+/// shortest strings, which core::fmt rounds up and zmij to even: the same length, and both
+/// read back as the same `x`.
+pub fn push_exp(out: &mut Vec<u8>, digits: &mut zmij::Buffer, x: f64) {
+    if !x.is_finite() {
+        out.extend_from_slice(if x.is_nan() {
+            b"NaN"
+        } else if x > 0.0 {
+            b"inf"
+        } else {
+            b"-inf"
+        });
+        return;
+    }
+    let s = digits.format_finite(x).as_bytes();
+    let (neg, s) = match s.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, s),
+    };
+    let (mantissa, exp) = match s.iter().position(|&c| c == b'e') {
+        Some(i) => (
+            &s[..i],
+            std::str::from_utf8(&s[i + 1..])
+                .ok()
+                .and_then(|e| e.parse::<i32>().ok())
+                .unwrap_or(0),
+        ),
+        None => (s, 0),
+    };
+    // mantissa = the digits with the decimal point after `int_len` of them
+    let int_len = mantissa
+        .iter()
+        .position(|&c| c == b'.')
+        .unwrap_or(mantissa.len());
+    let mut d: [u8; 40] = [0; 40];
+    let mut n = 0;
+    for &c in mantissa.iter().filter(|c| c.is_ascii_digit()) {
+        if n < d.len() {
+            d[n] = c;
+            n += 1;
+        }
+    }
+    let lead = d[..n].iter().take_while(|&&c| c == b'0').count();
+    let digits = &d[lead..n];
+    let end = digits.len() - digits.iter().rev().take_while(|&&c| c == b'0').count();
+    let digits = &digits[..end];
+    if neg {
+        out.push(b'-');
+    }
+    let Some((first, rest)) = digits.split_first() else {
+        out.extend_from_slice(b"0e0");
+        return;
+    };
+    out.push(*first);
+    if !rest.is_empty() {
+        out.push(b'.');
+        out.extend_from_slice(rest);
+    }
+    let e = i32::try_from(int_len).unwrap_or(0) - i32::try_from(lead).unwrap_or(0) + exp - 1;
+    let _ = write!(out, "e{e}");
+}
+
 /// Writes the time series of one mode as CSV (header with units; full precision).
 pub fn write_csv(path: &Path, r: &ModeRecord) -> anyhow::Result<()> {
     let f = std::fs::File::create(path)
@@ -458,8 +522,10 @@ pub fn write_csv(path: &Path, r: &ModeRecord) -> anyhow::Result<()> {
             .chain(r.wave.get(i))
             .chain(r.tensions.get(i).into_iter().flatten())
             .chain(r.reactions.get(i).into_iter().flatten());
+        let mut digits = zmij::Buffer::new();
         for v in row {
-            write!(line, ",{v:e}")?;
+            line.push(b',');
+            push_exp(&mut line, &mut digits, *v);
         }
         line.push(b'\n');
         w.write_all(&line)?;
@@ -638,6 +704,55 @@ fn ordered<V>(m: &BTreeMap<String, V>) -> Vec<(&str, &V)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn push_exp_writes_what_the_lower_exp_format_writes() {
+        let mut digits = zmij::Buffer::new();
+        let (mut same, mut ties) = (0, 0);
+        let mut check = |x: f64| {
+            let mut out = Vec::new();
+            push_exp(&mut out, &mut digits, x);
+            let ours = String::from_utf8(out).unwrap();
+            let core = format!("{x:e}");
+            if ours == core {
+                same += 1;
+                return;
+            }
+            // Only a tie between two shortest strings may differ (core::fmt rounds it up,
+            // zmij to even): the same length and exponent, and both read back as `x`.
+            ties += 1;
+            let back: f64 = ours.parse().unwrap();
+            assert_eq!(back.to_bits(), x.to_bits(), "{ours} vs {core}");
+            assert_eq!(ours.len(), core.len(), "{ours} vs {core}");
+            assert_eq!(ours.split_once('e').map(|p| p.1), core.split_once('e').map(|p| p.1));
+        };
+        for x in [
+            0.0, -0.0, 1.0, -1.0, 0.1, 1.5e-7, 123.456, 1e16, 1e15, 1e21, 1e22, 1e-5, 1e-4, 100.0,
+            1234567.0, 5e-324, -5e-324, f64::MIN_POSITIVE, f64::MAX, f64::MIN, f64::EPSILON,
+            f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 9007199254740993.0, 0.30000000000000004,
+        ] {
+            check(x);
+        }
+        for k in -330..=310 {
+            check(10f64.powi(k));
+            check(-3.7 * 10f64.powi(k));
+        }
+        // random bit patterns (every exponent) and random values of a record's scale
+        let mut s = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        for _ in 0..200_000 {
+            check(f64::from_bits(next()));
+            let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
+            check((u - 0.5) * 2.0e7);
+            check(u * 1e-3);
+        }
+        assert!(ties * 1000 < same, "{ties} ties in {same}");
+    }
 
     #[test]
     fn stats_of_a_sine() {

@@ -315,7 +315,63 @@ fn after_plugin_failure(
     e
 }
 
-/// Runs one mode in one sea state and returns its record.
+/// What every mode of one sea state shares, computed once: the simulation's retardation kernel
+/// and wave loads, and the wind and current with their gusts (seeded from the sea state's seed,
+/// so every mode sees the same wind).
+pub struct SeaRun {
+    sim: Simulation,
+    env: Environment,
+    /// Whether a run has reported the set-up time yet (only the first one does).
+    setup_reported: std::cell::Cell<bool>,
+}
+
+impl SeaRun {
+    /// Prepares `sea` for `duration` seconds of `case` on `model`.
+    pub fn new(model: &Model, case: &Case, sea: &SeaState, duration: f64) -> anyhow::Result<Self> {
+        let cfg = SimConfig {
+            dt: case.dt,
+            duration,
+            kernel_length: case.kernel_length,
+            cog_fra: model.ship.cog,
+            ..SimConfig::default()
+        };
+        let mut spectrum =
+            waves::SeaState::from_h4(sea.h4, sea.tp, sea.gamma, sea.heading, sea.seed);
+        // The components span from_h4's 0.12–1.6 rad/s (clipped by the solver to the database's
+        // range), the band of the LNG-scale seas. A case's own database whose sea peaks outside
+        // that band (a small body: the cylinder's Tp = 0.98 s peaks at 6.4 rad/s, its database
+        // spans 0.04–10.5 rad/s) spans the database's whole range instead, so its sea is not
+        // missed. A sea inside the band keeps it, so an exported built-in database runs the
+        // built-in path's sea.
+        let peak = std::f64::consts::TAU / sea.tp;
+        let (lo, hi) = spectrum.omega_range;
+        if case.hydro.is_some() && !(lo..=hi).contains(&peak) {
+            spectrum.omega_range = (0.0, f64::INFINITY);
+        }
+        let wave = WaveInput::Irregular(spectrum);
+        let sim = Simulation::new(&model.ship, &model.db, &wave, cfg)?;
+        // Wind and current (docs/hydrodynamics.md "Wind and current").
+        let env = model.environment(case, sim.steps(), sea.seed);
+        Ok(Self {
+            sim,
+            env,
+            setup_reported: std::cell::Cell::new(false),
+        })
+    }
+
+    /// A simulation at its start; the first one reports the set-up time, the others 0.
+    fn simulation(&self) -> Simulation {
+        let first = !self.setup_reported.replace(true);
+        self.sim.fresh(if first {
+            self.sim.precompute_seconds()
+        } else {
+            0.0
+        })
+    }
+}
+
+/// Runs one mode in one sea state and returns its record ([`SeaRun::new`], then
+/// [`run_mode_in`]).
 #[allow(clippy::too_many_arguments)]
 pub fn run_mode(
     model: &Model,
@@ -327,30 +383,25 @@ pub fn run_mode(
     out: Option<&Path>,
     tick: &mut dyn FnMut(u64),
 ) -> anyhow::Result<ModeRecord> {
+    let prepared = SeaRun::new(model, case, sea, duration)?;
+    run_mode_in(&prepared, model, case, sea, mode, plugin, out, tick)
+}
+
+/// Runs one mode of the sea state `prepared` was made for and returns its record.
+#[allow(clippy::too_many_arguments)]
+pub fn run_mode_in(
+    prepared: &SeaRun,
+    model: &Model,
+    case: &Case,
+    sea: &SeaState,
+    mode: Mode,
+    plugin: Option<&Path>,
+    out: Option<&Path>,
+    tick: &mut dyn FnMut(u64),
+) -> anyhow::Result<ModeRecord> {
     let cog = model.ship.cog;
-    let cfg = SimConfig {
-        dt: case.dt,
-        duration,
-        kernel_length: case.kernel_length,
-        cog_fra: cog,
-        ..SimConfig::default()
-    };
-    let mut spectrum = waves::SeaState::from_h4(sea.h4, sea.tp, sea.gamma, sea.heading, sea.seed);
-    // The components span from_h4's 0.12–1.6 rad/s (clipped by the solver to the database's
-    // range), the band of the LNG-scale seas. A case's own database whose sea peaks outside that
-    // band (a small body: the cylinder's Tp = 0.98 s peaks at 6.4 rad/s, its database spans
-    // 0.04–10.5 rad/s) spans the database's whole range instead, so its sea is not missed. A sea
-    // inside the band keeps it, so an exported built-in database runs the built-in path's sea.
-    let peak = std::f64::consts::TAU / sea.tp;
-    let (lo, hi) = spectrum.omega_range;
-    if case.hydro.is_some() && !(lo..=hi).contains(&peak) {
-        spectrum.omega_range = (0.0, f64::INFINITY);
-    }
-    let wave = WaveInput::Irregular(spectrum);
-    let mut sim = Simulation::new(&model.ship, &model.db, &wave, cfg)?;
-    // Wind and current (docs/hydrodynamics.md "Wind and current"), the gusts seeded from the sea
-    // state's seed so every mode sees the same wind.
-    let env = model.environment(case, sim.steps(), sea.seed);
+    let mut sim = prepared.simulation();
+    let env = &prepared.env;
     let mut origin = Vector6::zeros();
     origin.fixed_rows_mut::<3>(0).copy_from(&cog);
 
@@ -445,7 +496,7 @@ pub fn run_mode(
                     inner: &mut host,
                     quay: &quay,
                 },
-                env: &env,
+                env,
             },
             &mut observer,
         );
@@ -497,7 +548,7 @@ pub fn run_mode(
                         inner: ext,
                         quay: &quay,
                     },
-                    env: &env,
+                    env,
                 },
                 &mut observer,
             )
@@ -582,6 +633,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> anyhow::Result<CaseResult> {
     let mut records = Vec::new();
     for sea in &seas {
         let mut recs = Vec::new();
+        let prepared = SeaRun::new(&model, &case, sea, case.duration)?;
         for &mode in &case.modes {
             if let Some(b) = &bar {
                 b.set_message(format!("{} {mode}", sea.name));
@@ -591,12 +643,12 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> anyhow::Result<CaseResult> {
                     b.inc(n);
                 }
             };
-            let r = run_mode(
+            let r = run_mode_in(
+                &prepared,
                 &model,
                 &case,
                 sea,
                 mode,
-                case.duration,
                 plugin.as_deref(),
                 out,
                 &mut tick,

@@ -183,6 +183,7 @@ pub struct RunStats {
 }
 
 /// A ready-to-run Cummins model.
+#[derive(Debug, Clone)]
 pub struct Simulation {
     cfg: SimConfig,
     steps: usize,
@@ -291,6 +292,21 @@ impl Simulation {
     /// Number of steps of the record.
     pub fn steps(&self) -> usize {
         self.steps
+    }
+
+    /// The same simulation at its start, for another run: a clone of the precomputed kernel and
+    /// wave loads with `precompute_seconds` of set-up time reported (0 when the set-up was paid
+    /// for by an earlier run).
+    pub fn fresh(&self, precompute_seconds: f64) -> Simulation {
+        Simulation {
+            precompute_seconds,
+            ..self.clone()
+        }
+    }
+
+    /// Wall time of the set-up, kernel and wave loads (s).
+    pub fn precompute_seconds(&self) -> f64 {
+        self.precompute_seconds
     }
 
     /// The precomputed wave loads.

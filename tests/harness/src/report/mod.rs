@@ -724,12 +724,38 @@ mod tests {
             let back: f64 = ours.parse().unwrap();
             assert_eq!(back.to_bits(), x.to_bits(), "{ours} vs {core}");
             assert_eq!(ours.len(), core.len(), "{ours} vs {core}");
-            assert_eq!(ours.split_once('e').map(|p| p.1), core.split_once('e').map(|p| p.1));
+            assert_eq!(
+                ours.split_once('e').map(|p| p.1),
+                core.split_once('e').map(|p| p.1)
+            );
         };
         for x in [
-            0.0, -0.0, 1.0, -1.0, 0.1, 1.5e-7, 123.456, 1e16, 1e15, 1e21, 1e22, 1e-5, 1e-4, 100.0,
-            1234567.0, 5e-324, -5e-324, f64::MIN_POSITIVE, f64::MAX, f64::MIN, f64::EPSILON,
-            f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 9007199254740993.0, 0.30000000000000004,
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            1.5e-7,
+            123.456,
+            1e16,
+            1e15,
+            1e21,
+            1e22,
+            1e-5,
+            1e-4,
+            100.0,
+            1234567.0,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            9007199254740993.0,
+            0.30000000000000004,
         ] {
             check(x);
         }

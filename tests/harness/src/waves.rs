@@ -173,6 +173,83 @@ pub struct WaveLoads {
 /// Re-anchoring interval of the rotating phasors (steps).
 const REANCHOR: usize = 256;
 
+/// Threads for the wave-load synthesis: the machine's, at most 4.
+fn synthesis_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(4))
+}
+
+/// Everything the per-step synthesis reads: the components, their one-step rotations, and the
+/// coefficient arrays of the forces.
+struct Synthesis<'a> {
+    comps: &'a WaveComponents,
+    dt: f64,
+    rr: &'a [f64],
+    ri: &'a [f64],
+    cr: &'a [Vec<f64>],
+    ci: &'a [Vec<f64>],
+    pos: &'a [Vec<f64>],
+    neg: &'a [Vec<f64>],
+    active: &'a [usize],
+    drift_active: &'a [usize],
+}
+
+impl Synthesis<'_> {
+    /// Fills `force` and `elevation` (samples 0 …) in blocks of whole re-anchoring intervals,
+    /// one block per thread. Each block starts on a re-anchoring step, where the phasors are
+    /// set from the clock, so every sample is computed exactly as in one pass from 0: the
+    /// result does not depend on `threads`.
+    fn fill_parallel(&self, force: &mut [[f64; 6]], elevation: &mut [f64], threads: usize) {
+        let intervals = force.len().div_ceil(REANCHOR);
+        let per = intervals.div_ceil(threads.max(1)).max(1) * REANCHOR;
+        std::thread::scope(|scope| {
+            for (b, (f, e)) in force
+                .chunks_mut(per)
+                .zip(elevation.chunks_mut(per))
+                .enumerate()
+            {
+                scope.spawn(move || self.fill(b * per, f, e));
+            }
+        });
+    }
+
+    /// Samples `k0 …` into `force` and `elevation`; `k0` is a multiple of [`REANCHOR`].
+    fn fill(&self, k0: usize, force: &mut [[f64; 6]], elevation: &mut [f64]) {
+        let comps = self.comps;
+        let m = comps.omega.len();
+        let (rr, ri) = (self.rr, self.ri);
+        let mut zr = vec![0.0; m];
+        let mut zi = vec![0.0; m];
+        let amp = &comps.amplitude;
+        for (j, (f, elev)) in force.iter_mut().zip(elevation.iter_mut()).enumerate() {
+            let k = k0 + j;
+            if k.is_multiple_of(REANCHOR) {
+                let t = k as f64 * self.dt;
+                for i in 0..m {
+                    let (s, c) = (comps.omega[i] * t + comps.phase[i]).sin_cos();
+                    zr[i] = c;
+                    zi[i] = s;
+                }
+            } else {
+                for i in 0..m {
+                    let (a, b) = (zr[i], zi[i]);
+                    zr[i] = a * rr[i] - b * ri[i];
+                    zi[i] = a * ri[i] + b * rr[i];
+                }
+            }
+            for &d in self.active {
+                f[d] = dot2(&self.cr[d], &zr) - dot2(&self.ci[d], &zi);
+            }
+            for &d in self.drift_active {
+                let (pr, pi) = (dot2(&self.pos[d], &zr), dot2(&self.pos[d], &zi));
+                let (nr, ni) = (dot2(&self.neg[d], &zr), dot2(&self.neg[d], &zi));
+                let slot = [0, 1, 5][d];
+                f[slot] += pr * pr + pi * pi - nr * nr - ni * ni;
+            }
+            *elev = dot2(amp, &zr);
+        }
+    }
+}
+
 impl WaveLoads {
     /// Computes `n + 1` samples (t = 0 … n·dt) of the wave loads of `input` on the body of `db`.
     pub fn compute(
@@ -260,38 +337,21 @@ impl WaveLoads {
                 (c, s)
             })
             .unzip();
-        let mut zr = vec![0.0; m];
-        let mut zi = vec![0.0; m];
+        let synth = Synthesis {
+            comps: &comps,
+            dt,
+            rr: &rr,
+            ri: &ri,
+            cr: &cr,
+            ci: &ci,
+            pos: &pos,
+            neg: &neg,
+            active: &active,
+            drift_active: &drift_active,
+        };
         let mut force = vec![[0.0; 6]; n + 1];
         let mut elevation = vec![0.0; n + 1];
-        let amp = &comps.amplitude;
-        for k in 0..=n {
-            if k % REANCHOR == 0 {
-                let t = k as f64 * dt;
-                for i in 0..m {
-                    let (s, c) = (comps.omega[i] * t + comps.phase[i]).sin_cos();
-                    zr[i] = c;
-                    zi[i] = s;
-                }
-            } else {
-                for i in 0..m {
-                    let (a, b) = (zr[i], zi[i]);
-                    zr[i] = a * rr[i] - b * ri[i];
-                    zi[i] = a * ri[i] + b * rr[i];
-                }
-            }
-            let f = &mut force[k];
-            for &d in &active {
-                f[d] = dot2(&cr[d], &zr) - dot2(&ci[d], &zi);
-            }
-            for &d in &drift_active {
-                let (pr, pi) = (dot2(&pos[d], &zr), dot2(&pos[d], &zi));
-                let (nr, ni) = (dot2(&neg[d], &zr), dot2(&neg[d], &zi));
-                let slot = [0, 1, 5][d];
-                f[slot] += pr * pr + pi * pi - nr * nr - ni * ni;
-            }
-            elevation[k] = dot2(amp, &zr);
-        }
+        synth.fill_parallel(&mut force, &mut elevation, synthesis_threads());
         Ok(WaveLoads {
             dt,
             force,
@@ -367,6 +427,52 @@ mod tests {
         }
         let too_coarse = SeaState { d_omega: 0.01, ..s };
         assert!(too_coarse.components_in(0.2, 1.6).is_err());
+    }
+
+    #[test]
+    fn the_synthesis_does_not_depend_on_the_thread_count() {
+        let m = 37;
+        let v = |seed: f64| -> Vec<f64> {
+            (0..m).map(|i| ((i as f64 + seed) * 0.7318).sin()).collect()
+        };
+        let comps = WaveComponents {
+            omega: (0..m).map(|i| 0.2 + 0.03 * i as f64).collect(),
+            amplitude: v(0.5),
+            phase: v(1.5),
+        };
+        let dt = 0.1;
+        let (rr, ri): (Vec<f64>, Vec<f64>) = comps
+            .omega
+            .iter()
+            .map(|w| ((w * dt).cos(), (w * dt).sin()))
+            .unzip();
+        let rows =
+            |s: f64, k: usize| -> Vec<Vec<f64>> { (0..k).map(|d| v(s + d as f64)).collect() };
+        let (cr, ci, pos, neg) = (rows(2.0, 6), rows(9.0, 6), rows(17.0, 3), rows(23.0, 3));
+        let synth = Synthesis {
+            comps: &comps,
+            dt,
+            rr: &rr,
+            ri: &ri,
+            cr: &cr,
+            ci: &ci,
+            pos: &pos,
+            neg: &neg,
+            active: &[0, 1, 2, 3, 4, 5],
+            drift_active: &[0, 1, 2],
+        };
+        let run = |threads: usize, n: usize| {
+            let mut f = vec![[0.0; 6]; n];
+            let mut e = vec![0.0; n];
+            synth.fill_parallel(&mut f, &mut e, threads);
+            (f, e)
+        };
+        for n in [1, 255, 256, 257, 3 * 256 + 5, 5000] {
+            let one = run(1, n);
+            for threads in [2, 3, 7] {
+                assert!(run(threads, n) == one, "{threads} threads, {n} samples");
+            }
+        }
     }
 
     #[test]

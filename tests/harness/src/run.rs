@@ -490,16 +490,7 @@ pub fn run_mode_in(
         }
         let fallback = log_dir.join(plugin_adapter::FALLBACK_LOG);
         let fallback_from = plugin_adapter::log_length(&fallback);
-        let result = sim.run(
-            &mut WithEnvironment {
-                inner: &mut WithQuay {
-                    inner: &mut host,
-                    quay: &quay,
-                },
-                env,
-            },
-            &mut observer,
-        );
+        let result = run_at_berth(&mut sim, &mut host, &quay, env, &mut observer);
         // Where our plugin logs (nothing for a library without a configuration).
         let log = config
             .as_deref()
@@ -541,17 +532,7 @@ pub fn run_mode_in(
         drop(host);
     } else {
         let ext: &mut dyn ExternalForce = &mut moor;
-        let stats = sim
-            .run(
-                &mut WithEnvironment {
-                    inner: &mut WithQuay {
-                        inner: ext,
-                        quay: &quay,
-                    },
-                    env,
-                },
-                &mut observer,
-            )
+        let stats = run_at_berth(&mut sim, ext, &quay, env, &mut observer)
             .with_context(|| format!("{} / {mode}", sea.name))?;
         rec.seconds = (
             stats.hydro_seconds + stats.precompute_seconds,
@@ -559,6 +540,24 @@ pub fn run_mode_in(
         );
     }
     Ok(rec)
+}
+
+/// Runs `sim` with the mode's own external force `inner` at the berth: with the quay contact
+/// and the wind and current acting too, whatever the mode.
+fn run_at_berth(
+    sim: &mut Simulation,
+    inner: &mut dyn ExternalForce,
+    quay: &QuayContact,
+    env: &Environment,
+    observer: &mut dyn FnMut(&StepRecord),
+) -> anyhow::Result<crate::solver::RunStats> {
+    sim.run(
+        &mut WithEnvironment {
+            inner: &mut WithQuay { inner, quay },
+            env,
+        },
+        observer,
+    )
 }
 
 /// Before any mode runs: the checks of `fuzzymoor validate` on the configuration of every plugin

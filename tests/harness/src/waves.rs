@@ -362,9 +362,61 @@ impl WaveLoads {
     }
 }
 
-/// Dot product with independent partial sums (vectorises).
+/// Dot product with independent partial sums (vectorises): eight lanes, then
+/// `(acc0 + acc4) + (acc1 + acc5) + (acc2 + acc6) + (acc3 + acc7)`, then the remainder in order.
+/// On an x86-64 with AVX the same sums run in 4-wide registers ([`dot2_avx`]: the same
+/// multiplications and additions in the same order), so the result is the same bit for bit.
 #[inline]
 pub(crate) fn dot2(a: &[f64], b: &[f64]) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (checked just above).
+        return unsafe { dot2_avx(a, b) };
+    }
+    dot2_portable(a, b)
+}
+
+/// [`dot2_portable`] in AVX registers: lanes 0–3 of the eight partial sums in one 4-wide
+/// register, lanes 4–7 in another, each lane still `acc[l] += a[8c + l] · b[8c + l]` (a
+/// multiplication, then an addition: no fused multiply-add), combined and finished as there.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn dot2_avx(a: &[f64], b: &[f64]) -> f64 {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+    };
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let (mut lo, mut hi) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+    for (x, y) in a.chunks_exact(8).zip(b.chunks_exact(8)) {
+        // SAFETY: `x` and `y` hold 8 elements each; the loads are unaligned ones.
+        unsafe {
+            let (x0, y0) = (_mm256_loadu_pd(x.as_ptr()), _mm256_loadu_pd(y.as_ptr()));
+            let (x1, y1) = (
+                _mm256_loadu_pd(x[4..].as_ptr()),
+                _mm256_loadu_pd(y[4..].as_ptr()),
+            );
+            lo = _mm256_add_pd(lo, _mm256_mul_pd(x0, y0));
+            hi = _mm256_add_pd(hi, _mm256_mul_pd(x1, y1));
+        }
+    }
+    let mut acc = [0.0f64; 8];
+    // SAFETY: `acc` holds 8 elements.
+    unsafe {
+        _mm256_storeu_pd(acc.as_mut_ptr(), lo);
+        _mm256_storeu_pd(acc[4..].as_mut_ptr(), hi);
+    }
+    let whole = n / 8 * 8;
+    let mut s = (acc[0] + acc[4]) + (acc[1] + acc[5]) + (acc[2] + acc[6]) + (acc[3] + acc[7]);
+    for (x, y) in a[whole..].iter().zip(&b[whole..]) {
+        s += x * y;
+    }
+    s
+}
+
+/// The eight-lane dot product of [`dot2`].
+#[inline(always)]
+fn dot2_portable(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0.0f64; 8];
@@ -472,6 +524,26 @@ mod tests {
             for threads in [2, 3, 7] {
                 assert!(run(threads, n) == one, "{threads} threads, {n} samples");
             }
+        }
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx_dot_is_the_portable_dot_bit_for_bit() {
+        if !std::arch::is_x86_feature_detected!("avx") {
+            eprintln!("skipping: no AVX on this CPU (dot2 runs the portable sums)");
+            return;
+        }
+        let v = |k: usize, seed: f64| -> Vec<f64> {
+            (0..k)
+                .map(|i| ((i as f64 + seed) * 0.7318).sin() * 10f64.powi((i % 7) as i32 - 3))
+                .collect()
+        };
+        for k in [0, 1, 7, 8, 9, 15, 16, 37, 494, 1199, 1200] {
+            let (a, b) = (v(k, 0.3), v(k + 2, 5.1));
+            // SAFETY: AVX checked above.
+            let avx = unsafe { dot2_avx(&a, &b) };
+            assert_eq!(avx.to_bits(), dot2_portable(&a, &b).to_bits(), "k = {k}");
         }
     }
 

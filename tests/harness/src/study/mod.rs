@@ -9,8 +9,8 @@
 //!   grid once per variant of the case: each `case` is a JSON merge patch (RFC 7386) of the study
 //!   file's case fields, e.g. `{"moorings": {"pattern": {"head": 2, "breast": 2, "spring": 1}}}`
 //!   ([`Variant`]).
-//! * **A condition** is one ([variant, ]H4%, Tp, heading[, wind][, current]), in grid order
-//!   (variant outermost, current innermost).
+//! * **A condition** is one (variant, H4%, Tp, heading, wind, current), each axis the grid has,
+//!   in grid order (variant outermost, current innermost).
 //!   **A job** is one (condition, seed): one `aqwa-harness run` of a one-sea-state case with every
 //!   mode of the study. The wave seed of a job is the grid's seed itself, so every mode of a job
 //!   sees the same waves (common random numbers) and a job's result depends on its condition and

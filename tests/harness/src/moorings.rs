@@ -189,13 +189,16 @@ impl Tail {
 
     /// Stretch (m) at tension `t` (N).
     fn stretch(&self, t: f64) -> f64 {
-        self.unstretched * strain_at(t / self.mbl, self.c1, self.c2)
+        self.stretch_and_compliance(t).0
     }
 
-    /// d(stretch)/dT (m/N) at tension `t`.
-    fn compliance(&self, t: f64) -> f64 {
+    /// Stretch (m) and its derivative d(stretch)/dT (m/N) at tension `t` (N), from one strain.
+    fn stretch_and_compliance(&self, t: f64) -> (f64, f64) {
         let eps = strain_at(t / self.mbl, self.c1, self.c2);
-        self.unstretched / (self.mbl * (self.c1 + 2.0 * self.c2 * eps))
+        (
+            self.unstretched * eps,
+            self.unstretched / (self.mbl * (self.c1 + 2.0 * self.c2 * eps)),
+        )
     }
 }
 
@@ -295,8 +298,9 @@ impl MooringLine {
         let mut t = 0.0_f64;
         for _ in 0..60 {
             let eps = strain_at(t / mbl, c1, c2);
-            let g = self.unstretched * eps + tail.stretch(t) - stretch;
-            let slope = self.unstretched / (mbl * (c1 + 2.0 * c2 * eps)) + tail.compliance(t);
+            let (tail_stretch, tail_compliance) = tail.stretch_and_compliance(t);
+            let g = self.unstretched * eps + tail_stretch - stretch;
+            let slope = self.unstretched / (mbl * (c1 + 2.0 * c2 * eps)) + tail_compliance;
             let next = t - g / slope;
             if (next - t).abs() <= 1e-12 * mbl {
                 return next;

@@ -178,6 +178,17 @@ fn synthesis_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get().min(4))
 }
 
+/// The one-step rotation of each component's phasor, `(cos ωΔt, sin ωΔt)` per component.
+fn step_rotations(omega: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>) {
+    omega
+        .iter()
+        .map(|w| {
+            let (s, c) = (w * dt).sin_cos();
+            (c, s)
+        })
+        .unzip()
+}
+
 /// Everything the per-step synthesis reads: the components, their one-step rotations, and the
 /// coefficient arrays of the forces.
 struct Synthesis<'a> {
@@ -329,14 +340,7 @@ impl WaveLoads {
         let drift_active: Vec<usize> = (0..3)
             .filter(|&d| pos[d].iter().chain(&neg[d]).any(|v| *v != 0.0))
             .collect();
-        let (rr, ri): (Vec<f64>, Vec<f64>) = comps
-            .omega
-            .iter()
-            .map(|w| {
-                let (s, c) = (w * dt).sin_cos();
-                (c, s)
-            })
-            .unzip();
+        let (rr, ri) = step_rotations(&comps.omega, dt);
         let synth = Synthesis {
             comps: &comps,
             dt,
@@ -493,11 +497,7 @@ mod tests {
             phase: v(1.5),
         };
         let dt = 0.1;
-        let (rr, ri): (Vec<f64>, Vec<f64>) = comps
-            .omega
-            .iter()
-            .map(|w| ((w * dt).cos(), (w * dt).sin()))
-            .unzip();
+        let (rr, ri) = step_rotations(&comps.omega, dt);
         let rows =
             |s: f64, k: usize| -> Vec<Vec<f64>> { (0..k).map(|d| v(s + d as f64)).collect() };
         let (cr, ci, pos, neg) = (rows(2.0, 6), rows(9.0, 6), rows(17.0, 3), rows(23.0, 3));

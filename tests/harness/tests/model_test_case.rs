@@ -8,7 +8,8 @@
 use aqwa_harness::case::Mode;
 use aqwa_harness::study::{Job, Study};
 use std::path::Path;
-use std::process::Command;
+
+mod common;
 
 #[test]
 fn the_model_test_study_loads_and_a_short_job_runs_in_both_modes() {
@@ -61,23 +62,7 @@ fn the_model_test_study_loads_and_a_short_job_runs_in_both_modes() {
     case.transient = 50.0;
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("model_test_case");
     let _ = std::fs::remove_dir_all(&out);
-    std::fs::create_dir_all(&out).unwrap();
-    let case_file = out.join("case.json");
-    std::fs::write(&case_file, serde_json::to_string_pretty(&case).unwrap()).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_aqwa-harness"))
-        .args(["run", case_file.to_str().unwrap(), "--out"])
-        .arg(out.join("run"))
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "stdout: {}\nstderr: {}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run/summary.json")).unwrap())
-            .unwrap();
+    let s = common::run_job("model test", &case, &out);
     let db = &s["run_info"]["hydro_database"];
     assert_eq!(db["kind"], "wamit", "{db}");
     assert!((db["mass_kg"].as_f64().unwrap() - mass).abs() < 1e-6 * mass);

@@ -9,7 +9,8 @@
 use aqwa_harness::case::Mode;
 use aqwa_harness::study::{Job, Study};
 use std::path::Path;
-use std::process::Command;
+
+mod common;
 
 #[test]
 fn every_sensitivity_variant_runs_with_a_berth_of_its_own() {
@@ -38,25 +39,7 @@ fn every_sensitivity_variant_runs_with_a_berth_of_its_own() {
         case.duration = 200.0;
         case.transient = 50.0;
         case.modes = vec![Mode::Conventional];
-        let job = out.join(&v.name);
-        std::fs::create_dir_all(&job).unwrap();
-        let case_file = job.join("case.json");
-        std::fs::write(&case_file, serde_json::to_string_pretty(&case).unwrap()).unwrap();
-        let o = Command::new(env!("CARGO_BIN_EXE_aqwa-harness"))
-            .args(["run", case_file.to_str().unwrap(), "--out"])
-            .arg(job.join("run"))
-            .output()
-            .unwrap();
-        assert!(
-            o.status.success(),
-            "{}: stdout: {}\nstderr: {}",
-            v.name,
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let s: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(job.join("run/summary.json")).unwrap())
-                .unwrap();
+        let s = common::run_job(&v.name, &case, &out.join(&v.name));
         let db = &s["run_info"]["hydro_database"];
         let depth = db["water_depth_m"].as_f64().unwrap();
         assert_eq!(

@@ -27,4 +27,5 @@ pub mod run;
 pub mod server_client;
 pub mod solver;
 pub mod study;
+pub mod threads;
 pub mod waves;

@@ -60,6 +60,11 @@ enum Command {
         /// Write summary.json and the plugin logs only, no time series (a study's jobs).
         #[arg(long, hide = true)]
         no_series: bool,
+        /// Threads per run (≥ 1; default: the machine's cores): the wave-load synthesis, and
+        /// with two or more the radiation-memory history beside the plugin's STAGE 1 call.
+        /// The results are the same with any number.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+        threads: Option<u32>,
     },
     /// Run a study: every (condition, seed) of the grid, each job in its own process.
     Study {
@@ -220,10 +225,14 @@ fn main() -> ExitCode {
         plugin,
         via_server,
         no_series,
+        threads,
     } = command
     else {
         return study_cli::main(command);
     };
+    if let Some(n) = threads {
+        aqwa_harness::threads::set(n as usize);
+    }
     let plugin = match (via_server, plugin) {
         (true, _) => match aqwa_harness::server_client::default_server() {
             Ok(p) => Some(p),

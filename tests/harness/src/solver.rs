@@ -19,6 +19,7 @@
 use crate::hydro::{HydroDb, HydroError, RetardationKernel, ShipModel};
 use crate::waves::{WaveInput, WaveLoads};
 use nalgebra::{Matrix6, Vector3, Vector6};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 /// AQWA's STAGE argument.
@@ -192,11 +193,7 @@ pub struct Simulation {
     stiffness: Matrix6<f64>,
     damping: Matrix6<f64>,
     k0_half: Matrix6<f64>,
-    /// (i, j, reversed weighted kernel K_ij[k]·w_k·Δt for k = L … 1)
-    pairs: Vec<(usize, usize, Vec<f64>)>,
-    hist_len: usize,
-    ring: [Vec<f64>; 6],
-    ring_pos: usize,
+    memory: Memory,
     waves: WaveLoads,
     precompute_seconds: f64,
 }
@@ -279,10 +276,12 @@ impl Simulation {
             stiffness: ship.stiffness,
             damping: ship.viscous_damping,
             k0_half,
-            pairs,
-            hist_len,
-            ring,
-            ring_pos: 0,
+            memory: Memory {
+                pairs,
+                hist_len,
+                ring,
+                ring_pos: 0,
+            },
             waves,
             precompute_seconds: t0.elapsed().as_secs_f64(),
             cfg,
@@ -312,28 +311,6 @@ impl Simulation {
     /// The precomputed wave loads.
     pub fn wave_loads(&self) -> &WaveLoads {
         &self.waves
-    }
-
-    /// Pushes a committed velocity into the history ring.
-    fn push_velocity(&mut self, v: &Vector6<f64>) {
-        let l = self.hist_len;
-        let p = self.ring_pos;
-        for d in 0..6 {
-            self.ring[d][p] = v[d];
-            self.ring[d][p + l] = v[d];
-        }
-        self.ring_pos = (p + 1) % l;
-    }
-
-    /// Convolution history Σ_{k≥1} w_k K_k v_{n+1−k} Δt for the velocities pushed so far.
-    fn history(&self) -> Vector6<f64> {
-        let l = self.hist_len;
-        let start = self.ring_pos; // oldest sample
-        let mut h = Vector6::zeros();
-        for (i, j, kr) in &self.pairs {
-            h[*i] += crate::waves::dot2(kr, &self.ring[*j][start..start + l]);
-        }
-        h
     }
 
     fn acceleration(
@@ -379,61 +356,244 @@ impl Simulation {
         ext_time += te.elapsed().as_secs_f64();
         // history for stage 1 of step 0: no past velocities
         let mut hist = Vector6::zeros();
-        for n in 0..self.steps {
-            let t = n as f64 * dt;
-            let pos = eq + x;
-            let te = Instant::now();
-            let load1 = ext.load(&ForceRequest {
-                time: t,
-                timestep: dt,
-                stage: Stage::Predictor,
-                step: n as u64,
-                position: &pos,
-                velocity: &v,
-            })?;
-            ext_time += te.elapsed().as_secs_f64();
-            let a1 = self.acceleration(&x, &v, &hist, n, &load1);
-            let xp = x + v * dt + a1 * (0.5 * dt * dt);
-            let vp = v + a1 * dt;
-            // history at t_{n+1}: commit v_n
-            self.push_velocity(&v);
-            let hist_next = self.history();
-            let posp = eq + xp;
-            let te = Instant::now();
-            let load2 = ext.load(&ForceRequest {
-                time: t,
-                timestep: dt,
-                stage: Stage::Corrector,
-                step: n as u64,
-                position: &posp,
-                velocity: &vp,
-            })?;
-            ext_time += te.elapsed().as_secs_f64();
-            let a2 = self.acceleration(&xp, &vp, &hist_next, n + 1, &load2);
-            let v_new = v + (a1 + a2) * (0.5 * dt);
-            let x_new = x + (v + v_new) * (0.5 * dt);
-            observer(&StepRecord {
-                step: n as u64,
-                time: t,
-                position: pos,
-                velocity: v,
-                wave_elevation: self.waves.elevation[n],
-                wave_force: Vector6::from_column_slice(&self.waves.force[n]),
-                external: load1,
-            });
-            if !(x_new.iter().all(|q| q.is_finite()) && v_new.iter().all(|q| q.is_finite())) {
-                anyhow::bail!("motion became non-finite at t = {t} s (step {n})");
+        let mut memory = std::mem::take(&mut self.memory);
+        let this = &*self;
+        let mut steps = |history: &mut History<'_>| -> anyhow::Result<()> {
+            for n in 0..this.steps {
+                let t = n as f64 * dt;
+                let pos = eq + x;
+                // history at t_{n+1}: commit v_n (computed beside the STAGE 1 call when a second
+                // thread serves it)
+                history.post(n, &v);
+                let te = Instant::now();
+                let load1 = ext.load(&ForceRequest {
+                    time: t,
+                    timestep: dt,
+                    stage: Stage::Predictor,
+                    step: n as u64,
+                    position: &pos,
+                    velocity: &v,
+                })?;
+                ext_time += te.elapsed().as_secs_f64();
+                let a1 = this.acceleration(&x, &v, &hist, n, &load1);
+                let xp = x + v * dt + a1 * (0.5 * dt * dt);
+                let vp = v + a1 * dt;
+                let hist_next = history.take(n)?;
+                let posp = eq + xp;
+                let te = Instant::now();
+                let load2 = ext.load(&ForceRequest {
+                    time: t,
+                    timestep: dt,
+                    stage: Stage::Corrector,
+                    step: n as u64,
+                    position: &posp,
+                    velocity: &vp,
+                })?;
+                ext_time += te.elapsed().as_secs_f64();
+                let a2 = this.acceleration(&xp, &vp, &hist_next, n + 1, &load2);
+                let v_new = v + (a1 + a2) * (0.5 * dt);
+                let x_new = x + (v + v_new) * (0.5 * dt);
+                observer(&StepRecord {
+                    step: n as u64,
+                    time: t,
+                    position: pos,
+                    velocity: v,
+                    wave_elevation: this.waves.elevation[n],
+                    wave_force: Vector6::from_column_slice(&this.waves.force[n]),
+                    external: load1,
+                });
+                if !(x_new.iter().all(|q| q.is_finite()) && v_new.iter().all(|q| q.is_finite())) {
+                    anyhow::bail!("motion became non-finite at t = {t} s (step {n})");
+                }
+                x = x_new;
+                v = v_new;
+                hist = hist_next;
+                stats.steps += 1;
             }
-            x = x_new;
-            v = v_new;
-            hist = hist_next;
-            stats.steps += 1;
-        }
+            Ok(())
+        };
+        let result = if crate::threads::available() >= 2 && self.steps > 0 {
+            let exchange = Exchange::default();
+            std::thread::scope(|scope| {
+                let server = scope.spawn(|| exchange.serve(&mut memory));
+                let _stop = StopOnDrop(&exchange);
+                steps(&mut History::Beside {
+                    exchange: &exchange,
+                    server: &server,
+                })
+            })
+        } else {
+            steps(&mut History::Inline {
+                memory: &mut memory,
+                next: Vector6::zeros(),
+            })
+        };
+        self.memory = memory;
+        result?;
         let te = Instant::now();
         ext.finish()?;
         ext_time += te.elapsed().as_secs_f64();
         stats.external_seconds = ext_time;
         stats.hydro_seconds = run_start.elapsed().as_secs_f64() - ext_time;
         Ok(stats)
+    }
+}
+
+/// The radiation memory: the committed velocities of the last kernel length and the kernel
+/// rows that weigh them.
+#[derive(Debug, Clone, Default)]
+struct Memory {
+    /// (i, j, reversed weighted kernel K_ij[k]·w_k·Δt for k = L … 1)
+    pairs: Vec<(usize, usize, Vec<f64>)>,
+    hist_len: usize,
+    /// Per DOF, the velocities twice over (each window is one contiguous slice).
+    ring: [Vec<f64>; 6],
+    ring_pos: usize,
+}
+
+impl Memory {
+    /// Pushes a committed velocity into the history ring.
+    fn push(&mut self, v: &Vector6<f64>) {
+        let l = self.hist_len;
+        let p = self.ring_pos;
+        for d in 0..6 {
+            self.ring[d][p] = v[d];
+            self.ring[d][p + l] = v[d];
+        }
+        self.ring_pos = (p + 1) % l;
+    }
+
+    /// Convolution history Σ_{k≥1} w_k K_k v_{n+1−k} Δt for the velocities pushed so far.
+    fn history(&self) -> Vector6<f64> {
+        let l = self.hist_len;
+        let start = self.ring_pos; // oldest sample
+        let mut h = Vector6::zeros();
+        for (i, j, kr) in &self.pairs {
+            h[*i] += crate::waves::dot2(kr, &self.ring[*j][start..start + l]);
+        }
+        h
+    }
+}
+
+/// Where a step's history comes from: computed in line, or by a second thread while the main
+/// thread makes the STAGE 1 call. The same pushes and sums either way, so the same bits.
+enum History<'a> {
+    Inline {
+        memory: &'a mut Memory,
+        next: Vector6<f64>,
+    },
+    Beside {
+        exchange: &'a Exchange,
+        server: &'a std::thread::ScopedJoinHandle<'a, ()>,
+    },
+}
+
+impl History<'_> {
+    /// Commits step `n`'s velocity `v`; the history at t_{n+1} is then [`Self::take`]n.
+    fn post(&mut self, n: usize, v: &Vector6<f64>) {
+        match self {
+            History::Inline { memory, next } => {
+                memory.push(v);
+                *next = memory.history();
+            }
+            History::Beside { exchange, .. } => exchange.post(n, v),
+        }
+    }
+
+    /// The history at t_{n+1} (after [`Self::post`] of step `n`).
+    fn take(&mut self, n: usize) -> anyhow::Result<Vector6<f64>> {
+        match self {
+            History::Inline { next, .. } => Ok(*next),
+            History::Beside { exchange, server } => exchange.wait(n, server),
+        }
+    }
+}
+
+/// The hand-over between the main thread and the history thread: a velocity posted for step
+/// n, its history returned (sequence numbers n + 1; each side writes its data, then publishes
+/// the number with release ordering, and the other reads the number with acquire ordering,
+/// then the data). The threads spin, then yield, while they wait: a step takes microseconds.
+#[derive(Default)]
+struct Exchange {
+    /// Step + 1 whose velocity is in `velocity` (`STOP`: end).
+    posted: AtomicU64,
+    velocity: [AtomicU64; 6],
+    /// Step + 1 whose history is in `history`.
+    done: AtomicU64,
+    history: [AtomicU64; 6],
+}
+
+/// [`Exchange::posted`]: no more steps.
+const STOP: u64 = u64::MAX;
+
+/// Tells the history thread to end when the run ends, however it ends.
+struct StopOnDrop<'a>(&'a Exchange);
+
+impl Drop for StopOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.posted.store(STOP, Ordering::Release);
+    }
+}
+
+/// Waits a little: a spin for the first few thousand calls of a wait, then a yield.
+fn pause(spins: &mut u32) {
+    if *spins < 4096 {
+        std::hint::spin_loop();
+        *spins += 1;
+    } else {
+        std::thread::yield_now();
+    }
+}
+
+impl Exchange {
+    fn post(&self, n: usize, v: &Vector6<f64>) {
+        for (slot, x) in self.velocity.iter().zip(v.iter()) {
+            slot.store(x.to_bits(), Ordering::Relaxed);
+        }
+        self.posted.store(n as u64 + 1, Ordering::Release);
+    }
+
+    fn wait(
+        &self,
+        n: usize,
+        server: &std::thread::ScopedJoinHandle<'_, ()>,
+    ) -> anyhow::Result<Vector6<f64>> {
+        let mut spins = 0;
+        while self.done.load(Ordering::Acquire) != n as u64 + 1 {
+            if server.is_finished() {
+                anyhow::bail!("the radiation-memory thread stopped at step {n}");
+            }
+            pause(&mut spins);
+        }
+        Ok(Vector6::from_fn(|d, _| {
+            f64::from_bits(self.history[d].load(Ordering::Relaxed))
+        }))
+    }
+
+    /// The history thread: pushes each posted velocity and returns the history, until `STOP`.
+    fn serve(&self, memory: &mut Memory) {
+        let mut last = 0;
+        loop {
+            let mut spins = 0;
+            let posted = loop {
+                let p = self.posted.load(Ordering::Acquire);
+                if p != last {
+                    break p;
+                }
+                pause(&mut spins);
+            };
+            if posted == STOP {
+                return;
+            }
+            let v =
+                Vector6::from_fn(|d, _| f64::from_bits(self.velocity[d].load(Ordering::Relaxed)));
+            memory.push(&v);
+            let h = memory.history();
+            for (slot, x) in self.history.iter().zip(h.iter()) {
+                slot.store(x.to_bits(), Ordering::Relaxed);
+            }
+            self.done.store(posted, Ordering::Release);
+            last = posted;
+        }
     }
 }

@@ -173,9 +173,9 @@ pub struct WaveLoads {
 /// Re-anchoring interval of the rotating phasors (steps).
 const REANCHOR: usize = 256;
 
-/// Threads for the wave-load synthesis: the machine's, at most 4.
+/// Threads for the wave-load synthesis: the run's ([`crate::threads`]), at most 4.
 fn synthesis_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get().min(4))
+    crate::threads::available().min(4)
 }
 
 /// The one-step rotation of each component's phasor, `(cos ωΔt, sin ωΔt)` per component.

@@ -549,6 +549,8 @@ pub fn run(study: &Study, opts: &StudyOptions) -> anyhow::Result<Option<aggregat
         jobs.iter().map(|_| Mutex::new(None)).collect();
     let next = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
+    // Jobs side by side share the cores.
+    let threads = crate::threads::share(opts.jobs.min(jobs.len()));
     std::thread::scope(|scope| {
         for _ in 0..opts.jobs.min(jobs.len()) {
             scope.spawn(|| {
@@ -563,7 +565,7 @@ pub fn run(study: &Study, opts: &StudyOptions) -> anyhow::Result<Option<aggregat
                             &jobs[i],
                         )
                     } else {
-                        run_job(study, &jobs[i], out, &opts.program)
+                        run_job(study, &jobs[i], out, &opts.program, threads)
                     };
                     if r.is_err() {
                         failed.store(true, Ordering::SeqCst);
@@ -711,8 +713,14 @@ fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
     std::fs::write(path, text + "\n").with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Runs one job in its own process and reads its statistics.
-fn run_job(study: &Study, job: &Job, out: &Path, program: &Path) -> anyhow::Result<JobStats> {
+/// Runs one job in its own process (with `threads` threads) and reads its statistics.
+fn run_job(
+    study: &Study,
+    job: &Job,
+    out: &Path,
+    program: &Path,
+    threads: usize,
+) -> anyhow::Result<JobStats> {
     let dir = study.job_dir(out, job);
     let log = dir.join("stderr.log");
     let stderr =
@@ -723,6 +731,8 @@ fn run_job(study: &Study, job: &Job, out: &Path, program: &Path) -> anyhow::Resu
         .arg("--out")
         .arg(&dir)
         .arg("--no-series")
+        .arg("--threads")
+        .arg(threads.to_string())
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(stderr)

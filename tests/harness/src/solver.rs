@@ -333,11 +333,25 @@ impl Simulation {
     }
 
     /// Runs the whole record: `start()`, then per step STAGE 1 / STAGE 2, then `finish()`.
-    /// `observer` sees every committed step (after the corrector).
+    /// `observer` sees every committed step (after the corrector). With two threads or more
+    /// ([`crate::threads`]) each step's radiation-memory history is computed beside the STAGE 1
+    /// call ([`Self::run_with_history_thread`]).
     pub fn run(
         &mut self,
         ext: &mut dyn ExternalForce,
         observer: &mut dyn FnMut(&StepRecord),
+    ) -> anyhow::Result<RunStats> {
+        let beside = crate::threads::available() >= 2;
+        self.run_with_history_thread(ext, observer, beside)
+    }
+
+    /// [`Self::run`], with the radiation-memory history computed on a second thread while the
+    /// main thread makes each STAGE 1 call (`beside`), or in line. The same numbers either way.
+    pub fn run_with_history_thread(
+        &mut self,
+        ext: &mut dyn ExternalForce,
+        observer: &mut dyn FnMut(&StepRecord),
+        beside: bool,
     ) -> anyhow::Result<RunStats> {
         let dt = self.cfg.dt;
         let mut eq = Vector6::zeros();
@@ -412,7 +426,7 @@ impl Simulation {
             }
             Ok(())
         };
-        let result = if crate::threads::available() >= 2 && self.steps > 0 {
+        let result = if beside && self.steps > 0 {
             let exchange = Exchange::default();
             std::thread::scope(|scope| {
                 let server = scope.spawn(|| exchange.serve(&mut memory));

@@ -59,6 +59,36 @@ fn runs_selected_modes_and_sea_state() {
     assert!(out.join("h4-1.8m_motions.svg").exists());
 }
 
+/// `--threads 1` and `--threads 2` (wave synthesis in one or two blocks, the radiation memory
+/// in line or on a second thread) write the same time series, byte for byte.
+#[test]
+fn the_number_of_threads_changes_no_result() {
+    let series = |threads: &str| {
+        let out = tmp(&format!("threads{threads}"));
+        let o = harness(&[
+            "run",
+            "--modes",
+            "free,active",
+            "--sea-state",
+            "1",
+            "--duration",
+            "120",
+            "--transient",
+            "0",
+            "--threads",
+            threads,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        ["h4-1.8m_free.csv", "h4-1.8m_active.csv"]
+            .map(|f| std::fs::read_to_string(out.join(f)).unwrap())
+    };
+    let (one, two) = (series("1"), series("2"));
+    assert_eq!(one[0].lines().count(), 1201);
+    assert!(one == two, "--threads 1 and 2 differ");
+}
+
 #[test]
 fn case_file_is_read_and_its_errors_name_the_line() {
     let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/example.json");
@@ -147,6 +177,7 @@ fn bad_values_are_usage_errors_with_status_2() {
         (&["--duration", "nan"], "not a finite number"),
         (&["--duration", "abc"], "not a number of seconds"),
         (&["--transient", "-1"], "must be ≥ 0"),
+        (&["--threads", "0"], "--threads"),
         // The default transient is 300 s: a 40 s record would be all start-up.
         (&["--duration", "40"], "must exceed transient = 300 s"),
         (

@@ -371,3 +371,82 @@ fn stage_bookkeeping_and_external_load() {
         "heave offset {z} vs {expect}"
     );
 }
+
+fn lng() -> (ShipModel, HydroDb) {
+    let db = HydroDb::lng_default().unwrap();
+    let ship = ShipModel::lng_default(&db).unwrap();
+    (ship, db)
+}
+
+/// A spring to the berth that fails at a given step (to check a failed run ends cleanly).
+struct Spring {
+    k: f64,
+    fail_at: Option<u64>,
+}
+
+impl ExternalForce for Spring {
+    fn load(&mut self, req: &ForceRequest) -> anyhow::Result<ExternalLoad> {
+        if self.fail_at == Some(req.step) {
+            anyhow::bail!("spring broke at step {}", req.step);
+        }
+        let mut load = ExternalLoad::zero();
+        load.force[1] = -self.k * req.position[1];
+        load.force[3] = -self.k * 10.0 * req.position[3];
+        Ok(load)
+    }
+}
+
+#[test]
+fn history_on_a_second_thread_gives_the_same_record_bit_for_bit() {
+    let (ship, db) = lng();
+    let waves = WaveInput::Irregular(SeaState::from_h4(1.8, 9.0, 3.3, 90.0, 3));
+    let cfg = SimConfig {
+        duration: 400.0,
+        ..SimConfig::default()
+    };
+    let records = |beside: bool| {
+        let mut sim = Simulation::new(&ship, &db, &waves, cfg.clone()).unwrap();
+        let mut out = Vec::new();
+        let mut spring = Spring {
+            k: 2e6,
+            fail_at: None,
+        };
+        sim.run_with_history_thread(&mut spring, &mut |r| out.push(*r), beside)
+            .unwrap();
+        out
+    };
+    let (inline, beside) = (records(false), records(true));
+    assert_eq!(inline.len(), 4000);
+    assert!(inline.iter().any(|r| r.position[1] != 0.0));
+    for (a, b) in inline.iter().zip(&beside) {
+        let bits = |r: &StepRecord| -> Vec<u64> {
+            r.position
+                .iter()
+                .chain(r.velocity.iter())
+                .chain(r.external.force.iter())
+                .map(|x| x.to_bits())
+                .collect()
+        };
+        assert_eq!(bits(a), bits(b), "step {}", a.step);
+    }
+}
+
+#[test]
+fn a_failing_external_force_ends_a_run_with_the_history_thread() {
+    let (ship, db) = lng();
+    let cfg = SimConfig {
+        duration: 100.0,
+        ..SimConfig::default()
+    };
+    let mut sim = Simulation::new(&ship, &db, &WaveInput::Calm, cfg).unwrap();
+    let mut spring = Spring {
+        k: 2e6,
+        fail_at: Some(500),
+    };
+    let mut steps = 0;
+    let e = sim
+        .run_with_history_thread(&mut spring, &mut |_| steps += 1, true)
+        .unwrap_err();
+    assert!(e.to_string().contains("spring broke at step 500"), "{e}");
+    assert_eq!(steps, 500);
+}

@@ -370,6 +370,17 @@ pub struct LegKinematics {
     pub rate: Real,
 }
 
+impl LegKinematics {
+    /// A placeholder for the unused slots of a fixed-size array of legs: zero lever, unit
+    /// vector and length, at rest.
+    pub const REST: LegKinematics = LegKinematics {
+        lever: Vec3::new(0.0, 0.0, 0.0),
+        unit: Vec3::new(0.0, 0.0, 0.0),
+        length: 0.0,
+        rate: 0.0,
+    };
+}
+
 /// Axial force of one leg (N, positive pushes the pad away from the quay).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegForce {
@@ -580,13 +591,27 @@ impl Platform {
 
         let mut loads = LegLoads::new(body.lever(&self.pad_centre), self.pad_radius.is_some());
         let (mut u_stroke, mut u_leg): (Real, Real) = (0.0, 0.0);
-        for i in 0..self.legs {
-            let kin = self.leg_kinematics(body, i);
+        // Every leg's kinematics, then every leg's friction factor, then the forces: each
+        // leg's square root, divisions and `tanh` wait on the one before them, and the legs do
+        // not wait on each other, so a loop per step lets the processor work on several legs'
+        // chains at once (the same operations on the same values as leg by leg).
+        let kins: [LegKinematics; MAX_LEGS] = std::array::from_fn(|i| {
+            if i < self.legs {
+                self.leg_kinematics(body, i)
+            } else {
+                LegKinematics::REST
+            }
+        });
+        let kins = &kins[..self.legs];
+        let friction: [Real; MAX_LEGS] =
+            std::array::from_fn(|i| kins.get(i).map_or(0.0, |k| self.friction_factor(k.rate)));
+        for (i, (kin, &friction)) in kins.iter().zip(&friction).enumerate() {
             let leg = self.leg_force(
                 settings.limits,
                 &co,
                 res.ramp,
-                &kin,
+                kin,
+                friction,
                 output.rest_length[i],
                 i,
             );
@@ -594,7 +619,7 @@ impl Platform {
             u_leg = u_leg.max(self.leg_utilisation(leg.demand));
             res.strokes[i] = leg.stroke;
             res.leg_forces[i] = leg.delivered;
-            loads.add(&kin, leg.delivered);
+            loads.add(kin, leg.delivered);
         }
         res.power = loads.power;
         let pad = self.pad_check(&loads, body);
@@ -733,17 +758,33 @@ impl Platform {
         }
     }
 
-    /// Pipeline step 4, leg force with limits: the spring-damper, preload and friction force
-    /// of leg `i` with coefficients `co`, scaled by `ramp`, then (with `limits`) saturated at
-    /// the leg's capacities with its end stop added. `rest_length` is the leg's L0 (m).
+    /// Pipeline step 4a, the smooth Coulomb law of a leg's auxiliary branch at extension rate
+    /// `ldot` (m/s): `tanh(L̇ / v_f)` (dimensionless, −1 … 1), 0 without friction. Once per
+    /// leg and call.
     #[inline]
     #[must_use]
+    pub fn friction_factor(&self, ldot: Real) -> Real {
+        if self.friction_force > 0.0 {
+            (ldot / self.friction_velocity).tanh()
+        } else {
+            0.0
+        }
+    }
+
+    /// Pipeline step 4b, leg force with limits: the spring-damper, preload and friction force
+    /// of leg `i` with coefficients `co` and friction factor `friction`
+    /// ([`Self::friction_factor`]), scaled by `ramp`, then (with `limits`) saturated at the
+    /// leg's capacities with its end stop added. `rest_length` is the leg's L0 (m).
+    #[inline]
+    #[must_use]
+    #[allow(clippy::too_many_arguments)]
     pub fn leg_force(
         &self,
         limits: bool,
         co: &Coefficients,
         ramp: Real,
         kin: &LegKinematics,
+        friction: Real,
         rest_length: Real,
         i: usize,
     ) -> LegForce {
@@ -753,8 +794,7 @@ impl Platform {
             f += self.preload_leg_force;
         }
         if self.friction_force > 0.0 {
-            // tanh once per leg and call: the smooth Coulomb law of the auxiliary branches.
-            f -= self.friction_force * (ldot / self.friction_velocity).tanh();
+            f -= self.friction_force * friction;
         }
         let stroke = len - self.mid_length[i];
         let demand = f * ramp;
@@ -1334,20 +1374,24 @@ mod tests {
             rate,
         };
         // Within the stroke: −k·ΔL − c·L̇ − F·tanh(L̇/v), ramped.
-        let f = p.leg_force(true, &co, 0.5, &kin(l0 + 0.1, 0.2), l0, 0);
+        assert_eq!(p.friction_factor(0.2), (0.2f64 / 0.5).tanh());
+        let f = p.leg_force(true, &co, 0.5, &kin(l0 + 0.1, 0.2), p.friction_factor(0.2), l0, 0);
         let expect = 0.5 * (-1.0e5 * 0.1 - 2.0e3 * 0.2 - 100.0 * (0.2f64 / 0.5).tanh());
         assert!((f.demand - expect).abs() < 1e-9 && f.delivered == f.demand);
         assert!((f.stroke - 0.1).abs() < 1e-12);
         // Past the stroke the stop pushes back; the total stays within the capacity.
-        let f = p.leg_force(true, &co, 1.0, &kin(l0 + p.stroke_limit + 0.01, 0.0), l0, 0);
+        let f = p.leg_force(true, &co, 1.0, &kin(l0 + p.stroke_limit + 0.01, 0.0), 0.0, l0, 0);
         assert!(
             (f.delivered - (f.demand - 1.0e7 * 0.01)).abs() < 1e-6,
             "{f:?}"
         );
-        let f = p.leg_force(true, &co, 1.0, &kin(l0 + p.stroke_limit + 1.0, 0.0), l0, 0);
+        let f = p.leg_force(true, &co, 1.0, &kin(l0 + p.stroke_limit + 1.0, 0.0), 0.0, l0, 0);
         assert_eq!(f.delivered, -1.0e6);
         // Limits off: the demand is delivered as is, without the stop.
-        let f = p.leg_force(false, &co, 1.0, &kin(l0 + p.stroke_limit + 1.0, 0.0), l0, 0);
+        let f = p.leg_force(false, &co, 1.0, &kin(l0 + p.stroke_limit + 1.0, 0.0), 0.0, l0, 0);
+        // Without friction the factor is 0.
+        p.friction_force = 0.0;
+        assert_eq!(p.friction_factor(0.2), 0.0);
         assert_eq!(f.delivered, f.demand);
         assert!((p.leg_utilisation(-2.0e5) - 0.2).abs() < 1e-15);
         assert!((p.leg_utilisation(5.0e5) - 0.5).abs() < 1e-15);

@@ -595,16 +595,15 @@ impl Platform {
         // leg's square root, divisions and `tanh` wait on the one before them, and the legs do
         // not wait on each other, so a loop per step lets the processor work on several legs'
         // chains at once (the same operations on the same values as leg by leg).
-        let kins: [LegKinematics; MAX_LEGS] = std::array::from_fn(|i| {
-            if i < self.legs {
-                self.leg_kinematics(body, i)
-            } else {
-                LegKinematics::REST
-            }
-        });
-        let kins = &kins[..self.legs];
-        let friction: [Real; MAX_LEGS] =
-            std::array::from_fn(|i| kins.get(i).map_or(0.0, |k| self.friction_factor(k.rate)));
+        let mut kins = [LegKinematics::REST; MAX_LEGS];
+        let kins = &mut kins[..self.legs];
+        for (i, kin) in kins.iter_mut().enumerate() {
+            *kin = self.leg_kinematics(body, i);
+        }
+        let mut friction = [0.0; MAX_LEGS];
+        for (f, kin) in friction.iter_mut().zip(kins.iter()) {
+            *f = self.friction_factor(kin.rate);
+        }
         for (i, (kin, &friction)) in kins.iter().zip(&friction).enumerate() {
             let leg = self.leg_force(
                 settings.limits,

@@ -379,31 +379,27 @@ impl Simulation {
                 // history at t_{n+1}: commit v_n (computed beside the STAGE 1 call when a second
                 // thread serves it)
                 history.post(n, &v);
-                let te = Instant::now();
-                let load1 = ext.load(&ForceRequest {
-                    time: t,
-                    timestep: dt,
-                    stage: Stage::Predictor,
-                    step: n as u64,
-                    position: &pos,
-                    velocity: &v,
-                })?;
-                ext_time += te.elapsed().as_secs_f64();
+                // One stage's call, timed.
+                let mut call = |stage, position: &Vector6<f64>, velocity: &Vector6<f64>| {
+                    let te = Instant::now();
+                    let load = ext.load(&ForceRequest {
+                        time: t,
+                        timestep: dt,
+                        stage,
+                        step: n as u64,
+                        position,
+                        velocity,
+                    });
+                    ext_time += te.elapsed().as_secs_f64();
+                    load
+                };
+                let load1 = call(Stage::Predictor, &pos, &v)?;
                 let a1 = this.acceleration(&x, &v, &hist, n, &load1);
                 let xp = x + v * dt + a1 * (0.5 * dt * dt);
                 let vp = v + a1 * dt;
                 let hist_next = history.take(n)?;
                 let posp = eq + xp;
-                let te = Instant::now();
-                let load2 = ext.load(&ForceRequest {
-                    time: t,
-                    timestep: dt,
-                    stage: Stage::Corrector,
-                    step: n as u64,
-                    position: &posp,
-                    velocity: &vp,
-                })?;
-                ext_time += te.elapsed().as_secs_f64();
+                let load2 = call(Stage::Corrector, &posp, &vp)?;
                 let a2 = this.acceleration(&xp, &vp, &hist_next, n + 1, &load2);
                 let v_new = v + (a1 + a2) * (0.5 * dt);
                 let x_new = x + (v + v_new) * (0.5 * dt);

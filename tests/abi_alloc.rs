@@ -5,43 +5,12 @@
 
 mod abi_support;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod alloc_support;
 
 extern crate user_force64;
 
-struct Counting;
-
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if COUNTING.with(Cell::get) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        if COUNTING.with(Cell::get) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
 #[global_allocator]
-static A: Counting = Counting;
+static A: alloc_support::Tracking = alloc_support::Tracking;
 
 unsafe extern "system" {
     fn USER_FORCE(
@@ -93,24 +62,24 @@ fn mode1_allocates_nothing() {
     );
     let mut m = abi_support::Call::new(1, &cogs);
     let mut errors = 0;
-    COUNTING.with(|f| f.set(true));
-    for n in 0..2000u32 {
-        // 100 s of sway and surge motion: SD and rate sweep the FIS, the ramp completes,
-        // alarms change (events are written), CSV rows are flushed every 50 rows.
-        let t = (n / 2) as f32 * 0.1;
-        let w = 2.0 * std::f32::consts::PI / 12.0;
-        m.time = t;
-        m.stage = 1 + (n % 2) as i32;
-        m.position[0] = 0.3 * (w * t).sin();
-        m.position[1] = -0.5 * (w * t).sin();
-        m.velocity[0] = 0.3 * w * (w * t).cos();
-        m.velocity[1] = -0.5 * w * (w * t).cos();
-        if call(&mut m) != 0 {
-            errors += 1;
+    let ((), used) = alloc_support::track(|| {
+        for n in 0..2000u32 {
+            // 100 s of sway and surge motion: SD and rate sweep the FIS, the ramp completes,
+            // alarms change (events are written), CSV rows are flushed every 50 rows.
+            let t = (n / 2) as f32 * 0.1;
+            let w = 2.0 * std::f32::consts::PI / 12.0;
+            m.time = t;
+            m.stage = 1 + (n % 2) as i32;
+            m.position[0] = 0.3 * (w * t).sin();
+            m.position[1] = -0.5 * (w * t).sin();
+            m.velocity[0] = 0.3 * w * (w * t).cos();
+            m.velocity[1] = -0.5 * w * (w * t).cos();
+            if call(&mut m) != 0 {
+                errors += 1;
+            }
         }
-    }
-    COUNTING.with(|f| f.set(false));
-    let allocs = ALLOCS.load(Ordering::Relaxed);
+    });
+    let allocs = used.allocations;
     assert_eq!(errors, 0);
     assert!(m.force.iter().any(|f| *f != 0.0), "forces were produced");
     let mut e = abi_support::Call::new(99, &cogs);

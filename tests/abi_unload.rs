@@ -11,47 +11,12 @@
 
 mod abi_support;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod alloc_support;
 
 extern crate user_force64;
 
-struct LiveBytes;
-
-thread_local! {
-    static TRACKING: Cell<bool> = const { Cell::new(false) };
-    static LIVE: Cell<i64> = const { Cell::new(0) };
-}
-
-fn add(delta: usize, sign: i64) {
-    if TRACKING.with(Cell::get) {
-        let d = i64::try_from(delta).unwrap_or(i64::MAX);
-        LIVE.with(|l| l.set(l.get() + sign * d));
-    }
-}
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for LiveBytes {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        add(l.size(), 1);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        add(l.size(), -1);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        add(n, 1);
-        add(l.size(), -1);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
 #[global_allocator]
-static A: LiveBytes = LiveBytes;
+static A: alloc_support::Tracking = alloc_support::Tracking;
 
 unsafe extern "system" {
     fn USER_FORCE(
@@ -82,15 +47,14 @@ fn run_leftover() -> i64 {
         calls.push(m);
     }
     calls.push(abi_support::Call::new(99, &cogs));
-    LIVE.with(|l| l.set(0));
-    TRACKING.with(|t| t.set(true));
     let mut codes = [-1; 5];
-    for (c, code) in calls.iter_mut().zip(&mut codes) {
-        *code = c.invoke(USER_FORCE);
-    }
-    TRACKING.with(|t| t.set(false));
+    let ((), used) = alloc_support::track(|| {
+        for (c, code) in calls.iter_mut().zip(&mut codes) {
+            *code = c.invoke(USER_FORCE);
+        }
+    });
     assert_eq!(codes, [0; 5]);
-    LIVE.with(Cell::get)
+    used.live_bytes
 }
 
 #[test]

@@ -6,61 +6,17 @@
 
 mod fis_common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod alloc_support;
 
 use fis_common::*;
 use user_force64::fis::{EvalOptions, Evaluator, Fis, FisType};
 
-struct Counting;
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    // Per thread, like the flag: a global counter also picked up the allocations of the other
-    // test running in parallel (`the_counter_counts`) during an eval window.
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-}
-
-fn note() {
-    if COUNTING.try_with(|c| c.get()).unwrap_or(false) {
-        let _ = ALLOCS.try_with(|n| n.set(n.get() + 1));
-    }
-}
-
-// SAFETY: every method forwards to the system allocator with the caller's arguments unchanged;
-// the counter is a side effect only.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's (non-zero-size layout).
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        // SAFETY: `ptr`/`layout` come from this allocator (i.e. from `System`).
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: `ptr`/`layout` come from this allocator (i.e. from `System`).
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: alloc_support::Tracking = alloc_support::Tracking;
 
 /// Counts the allocations `f` makes on this thread.
 fn count_allocs(f: impl FnOnce()) -> u64 {
-    let before = ALLOCS.with(Cell::get);
-    COUNTING.with(|c| c.set(true));
-    f();
-    COUNTING.with(|c| c.set(false));
-    ALLOCS.with(Cell::get) - before
+    alloc_support::track(f).1.allocations
 }
 
 #[test]
@@ -71,6 +27,11 @@ fn the_counter_counts() {
         std::hint::black_box(v);
     });
     assert!(n >= 1);
+    // And the live bytes: a kept Vec stays counted, a dropped one does not.
+    let (kept, used) = alloc_support::track(|| Vec::<u8>::with_capacity(std::hint::black_box(64)));
+    assert_eq!(used.live_bytes, 64);
+    let ((), freed) = alloc_support::track(|| drop(kept));
+    assert_eq!(freed.live_bytes, -64);
 }
 
 #[test]

@@ -1372,58 +1372,31 @@ mod tests {
             length,
             rate,
         };
+        // The force of leg 0 at `length` and `rate`, with its friction factor.
+        let force = |limits: bool, ramp: Real, length: Real, rate: Real| {
+            let friction = p.friction_factor(rate);
+            p.leg_force(limits, &co, ramp, &kin(length, rate), friction, l0, 0)
+        };
         // Within the stroke: −k·ΔL − c·L̇ − F·tanh(L̇/v), ramped.
         assert_eq!(p.friction_factor(0.2), (0.2f64 / 0.5).tanh());
-        let f = p.leg_force(
-            true,
-            &co,
-            0.5,
-            &kin(l0 + 0.1, 0.2),
-            p.friction_factor(0.2),
-            l0,
-            0,
-        );
+        let f = force(true, 0.5, l0 + 0.1, 0.2);
         let expect = 0.5 * (-1.0e5 * 0.1 - 2.0e3 * 0.2 - 100.0 * (0.2f64 / 0.5).tanh());
         assert!((f.demand - expect).abs() < 1e-9 && f.delivered == f.demand);
         assert!((f.stroke - 0.1).abs() < 1e-12);
         // Past the stroke the stop pushes back; the total stays within the capacity.
-        let f = p.leg_force(
-            true,
-            &co,
-            1.0,
-            &kin(l0 + p.stroke_limit + 0.01, 0.0),
-            0.0,
-            l0,
-            0,
-        );
+        let f = force(true, 1.0, l0 + p.stroke_limit + 0.01, 0.0);
         assert!(
             (f.delivered - (f.demand - 1.0e7 * 0.01)).abs() < 1e-6,
             "{f:?}"
         );
-        let f = p.leg_force(
-            true,
-            &co,
-            1.0,
-            &kin(l0 + p.stroke_limit + 1.0, 0.0),
-            0.0,
-            l0,
-            0,
-        );
+        let f = force(true, 1.0, l0 + p.stroke_limit + 1.0, 0.0);
         assert_eq!(f.delivered, -1.0e6);
         // Limits off: the demand is delivered as is, without the stop.
-        let f = p.leg_force(
-            false,
-            &co,
-            1.0,
-            &kin(l0 + p.stroke_limit + 1.0, 0.0),
-            0.0,
-            l0,
-            0,
-        );
+        let f = force(false, 1.0, l0 + p.stroke_limit + 1.0, 0.0);
+        assert_eq!(f.delivered, f.demand);
         // Without friction the factor is 0.
         p.friction_force = 0.0;
         assert_eq!(p.friction_factor(0.2), 0.0);
-        assert_eq!(f.delivered, f.demand);
         assert!((p.leg_utilisation(-2.0e5) - 0.2).abs() < 1e-15);
         assert!((p.leg_utilisation(5.0e5) - 0.5).abs() < 1e-15);
     }

@@ -55,7 +55,7 @@ fn run_study(
     };
     let jobs = match jobs {
         Some(n) => n as usize,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        None => aqwa_harness::threads::machine_cores(),
     };
     let opts = StudyOptions {
         out: out.clone(),

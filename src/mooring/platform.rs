@@ -381,6 +381,18 @@ impl LegKinematics {
     };
 }
 
+/// The force law of a platform's legs for one call: the coefficients, the ramp-in factor
+/// (0 … 1) and whether the leg capacities and end stops apply.
+#[derive(Debug, Clone, Copy)]
+pub struct LegLaw<'a> {
+    /// Stiffness and damping per leg.
+    pub co: &'a Coefficients,
+    /// Ramp-in factor (dimensionless, 0 … 1).
+    pub ramp: Real,
+    /// Saturate at the capacities and add the end stop.
+    pub limits: bool,
+}
+
 /// Axial force of one leg (N, positive pushes the pad away from the quay).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegForce {
@@ -604,16 +616,13 @@ impl Platform {
         for (f, kin) in friction.iter_mut().zip(kins.iter()) {
             *f = self.friction_factor(kin.rate);
         }
+        let law = LegLaw {
+            co: &co,
+            ramp: res.ramp,
+            limits: settings.limits,
+        };
         for (i, (kin, &friction)) in kins.iter().zip(&friction).enumerate() {
-            let leg = self.leg_force(
-                settings.limits,
-                &co,
-                res.ramp,
-                kin,
-                friction,
-                output.rest_length[i],
-                i,
-            );
+            let leg = self.leg_force(&law, kin, friction, output.rest_length[i], i);
             u_stroke = u_stroke.max(leg.stroke.abs() / self.stroke_limit);
             u_leg = u_leg.max(self.leg_utilisation(leg.demand));
             res.strokes[i] = leg.stroke;
@@ -771,22 +780,20 @@ impl Platform {
     }
 
     /// Pipeline step 4b, leg force with limits: the spring-damper, preload and friction force
-    /// of leg `i` with coefficients `co` and friction factor `friction`
-    /// ([`Self::friction_factor`]), scaled by `ramp`, then (with `limits`) saturated at the
-    /// leg's capacities with its end stop added. `rest_length` is the leg's L0 (m).
+    /// of leg `i` with the law's coefficients and friction factor `friction`
+    /// ([`Self::friction_factor`]), scaled by the law's ramp, then (with its limits) saturated
+    /// at the leg's capacities with its end stop added. `rest_length` is the leg's L0 (m).
     #[inline]
     #[must_use]
-    #[allow(clippy::too_many_arguments)]
     pub fn leg_force(
         &self,
-        limits: bool,
-        co: &Coefficients,
-        ramp: Real,
+        law: &LegLaw<'_>,
         kin: &LegKinematics,
         friction: Real,
         rest_length: Real,
         i: usize,
     ) -> LegForce {
+        let LegLaw { co, ramp, limits } = *law;
         let (len, ldot) = (kin.length, kin.rate);
         let mut f = -co.stiffness * (len - rest_length) - co.damping * ldot;
         if self.preload_leg_force != 0.0 {
@@ -1375,7 +1382,12 @@ mod tests {
         // The force of leg 0 at `length` and `rate`, with its friction factor.
         let force = |limits: bool, ramp: Real, length: Real, rate: Real| {
             let friction = p.friction_factor(rate);
-            p.leg_force(limits, &co, ramp, &kin(length, rate), friction, l0, 0)
+            let law = LegLaw {
+                co: &co,
+                ramp,
+                limits,
+            };
+            p.leg_force(&law, &kin(length, rate), friction, l0, 0)
         };
         // Within the stroke: −k·ΔL − c·L̇ − F·tanh(L̇/v), ramped.
         assert_eq!(p.friction_factor(0.2), (0.2f64 / 0.5).tanh());

@@ -11,7 +11,8 @@
 //! history part (all terms but the newest) is computed once per step and reused by stage 2 of
 //! that step and stage 1 of the next, so each stage adds only ½Δt K(0) ẋ. Only the DOF pairs
 //! that couple for a port–starboard symmetric hull are convolved, unless the database shows
-//! cross-group damping.
+//! cross-group damping. With two threads or more ([`crate::threads`]) a second thread computes
+//! each step's history while the main thread makes the STAGE 1 call (same sums, same bits).
 //!
 //! Positions are the COG in the fixed reference axes (FRA, m) and small Euler angles (rad);
 //! the hydrodynamic model is linear about the equilibrium position `SimConfig::cog_fra`.
@@ -499,7 +500,7 @@ enum History<'a> {
 }
 
 impl History<'_> {
-    /// Commits step `n`'s velocity `v`; the history at t_{n+1} is then [`Self::take`]n.
+    /// Commits step `n`'s velocity `v`; [`Self::take`] then gives the history at t_{n+1}.
     fn post(&mut self, n: usize, v: &Vector6<f64>) {
         match self {
             History::Inline { memory, next } => {

@@ -92,14 +92,7 @@ fn timed_with(
     let cpu0 = thread_cpu();
     for k in 0..iters {
         // Sway/surge motion sweeping SD and rate; TIME advances every second call.
-        let t = (k / 2) as f32 * 0.1;
-        let w = 2.0 * std::f32::consts::PI / 12.0;
-        a.time = t;
-        a.stage = 1 + (k % 2) as i32;
-        a.position[0] = 0.3 * (w * t).sin();
-        a.position[1] = -0.4 * (w * t).sin();
-        a.velocity[0] = 0.3 * w * (w * t).cos();
-        a.velocity[1] = -0.4 * w * (w * t).cos();
+        a.set_sweep(k, 0.3, -0.4);
         black_box(a.invoke(USER_FORCE));
     }
     let el = match clock {

@@ -66,14 +66,7 @@ fn mode1_allocates_nothing() {
         for n in 0..2000u32 {
             // 100 s of sway and surge motion: SD and rate sweep the FIS, the ramp completes,
             // alarms change (events are written), CSV rows are flushed every 50 rows.
-            let t = (n / 2) as f32 * 0.1;
-            let w = 2.0 * std::f32::consts::PI / 12.0;
-            m.time = t;
-            m.stage = 1 + (n % 2) as i32;
-            m.position[0] = 0.3 * (w * t).sin();
-            m.position[1] = -0.5 * (w * t).sin();
-            m.velocity[0] = 0.3 * w * (w * t).cos();
-            m.velocity[1] = -0.5 * w * (w * t).cos();
+            m.set_sweep(u64::from(n), 0.3, -0.5);
             if call(&mut m) != 0 {
                 errors += 1;
             }

@@ -110,6 +110,21 @@ pub struct Call {
 pub const GARBAGE: f32 = 123.0;
 
 impl Call {
+    /// Sets call `k` of a MODE 1 sequence as AQWA makes it: STAGE 1 and 2 alternating, TIME
+    /// advancing 0.1 s every second call, and structure 1's x and y (m, FRA) set to a 12 s
+    /// surge and sway motion of amplitudes `surge` and `sway` about 0 (the LNG carrier's COG),
+    /// with its velocity, which sweeps the controller's SD and rate.
+    pub fn set_sweep(&mut self, k: u64, surge: f32, sway: f32) {
+        let t = (k / 2) as f32 * 0.1;
+        let w = 2.0 * std::f32::consts::PI / 12.0;
+        self.time = t;
+        self.stage = 1 + (k % 2) as i32;
+        self.position[0] = surge * (w * t).sin();
+        self.position[1] = sway * (w * t).sin();
+        self.velocity[0] = surge * w * (w * t).cos();
+        self.velocity[1] = sway * w * (w * t).cos();
+    }
+
     /// A call for `n` structures at their definition position (COG of structure s at
     /// `cogs[s]`), zero velocity.
     pub fn new(mode: i32, cogs: &[[f32; 3]]) -> Self {

@@ -550,9 +550,10 @@ pub fn run(study: &Study, opts: &StudyOptions) -> anyhow::Result<Option<aggregat
     let next = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
     // Jobs side by side share the cores.
-    let threads = crate::threads::share(opts.jobs.min(jobs.len()));
+    let workers = opts.jobs.min(jobs.len());
+    let threads = crate::threads::share(workers);
     std::thread::scope(|scope| {
-        for _ in 0..opts.jobs.min(jobs.len()) {
+        for _ in 0..workers {
             scope.spawn(|| {
                 loop {
                     let i = next.fetch_add(1, Ordering::SeqCst);

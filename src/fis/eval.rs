@@ -32,6 +32,13 @@
 //! `g_k = max_s imp(W_s, row_s[k])` and the two centroid sums point by point. All rules firing
 //! with a built-in AND (or OR) are folded without per-rule dispatch.
 //!
+//! For two-input models whose rules all AND one MF of each input (min or prod; the usual
+//! controller rule table), the plan indexes the rules by their pair of MFs ([`FiringGrid`]):
+//! an evaluation lists each input's MFs > 0 and visits only the rules of those pairs (at most
+//! 4 of 25 for a 5×5 table of overlapping neighbours). The other rules' strengths are ≤ 0 and
+//! contribute nothing to the max aggregation; [`Evaluator::rule_strengths`] computes them on
+//! demand. A NaN membership value sends the evaluation down the dense path.
+//!
 //! The fast path is used when Imp is min/prod, Agg is max/sum/probor, all sampled rows are finite
 //! and ≥ 0, the grid is finite, and (checked per evaluation) every rule strength is finite and ≥ 0 — otherwise (NaN
 //! input, custom functions) the reference path runs. Neither path allocates.
@@ -44,7 +51,9 @@ use std::sync::Arc;
 use super::Fis;
 use super::error::{EvalError, FisError};
 use super::mf::{fmax, fmin};
-use super::plan::{Agg, Builtin, Defuzz, EvalPlan, Imp, NO_SLOT, Norm, SugOut};
+use super::plan::{
+    Agg, Builtin, Defuzz, EvalPlan, FiringGrid, Imp, MAX_GRID_MFS, NO_SLOT, Norm, SugOut,
+};
 
 /// MATLAB's default number of output sample points (old `evalfis` doc; fis.c `MF_POINT_N`,
 /// spec §2.1 step 4).
@@ -164,6 +173,17 @@ struct Scratch {
     agg_buf: Vec<f64>,
     /// One grid point's implied values, rule by rule (custom aggregation).
     col: Vec<f64>,
+    /// The rules that fired and their strengths (the [`FiringGrid`] path): the first
+    /// `fired_len` entries (sized to the rule count: each rule fires at most once).
+    fired: Vec<(u32, f64)>,
+    fired_len: usize,
+    /// Merged strength per row slot on the [`FiringGrid`] path: 0 between evaluations.
+    fired_slot_w: Vec<f64>,
+    /// The row slots the fired rules select for the current output (capacity reserved).
+    fired_slots: Vec<u32>,
+    /// `w` was not computed by the last evaluation (the [`FiringGrid`] path computes only the
+    /// rules that can fire); [`Evaluator::rule_strengths`] computes it from `ext` on demand.
+    w_stale: bool,
 }
 
 impl Scratch {
@@ -179,6 +199,18 @@ impl Scratch {
             active: Vec::with_capacity(p.slots.max_slots_per_output),
             agg_buf: vec![0.0; if p.sugeno { 0 } else { p.points }],
             col: vec![0.0; p.n_rules],
+            fired: vec![(0, 0.0); if p.firing.is_some() { p.n_rules } else { 0 }],
+            fired_len: 0,
+            fired_slot_w: vec![
+                0.0;
+                if p.firing.is_some() {
+                    p.out.support.len()
+                } else {
+                    0
+                }
+            ],
+            fired_slots: Vec::with_capacity(p.slots.max_slots_per_output),
+            w_stale: false,
         }
     }
 }
@@ -249,8 +281,14 @@ impl Evaluator {
         self.plan.points
     }
     /// Firing strength `w_r` (rule weight included) of every rule from the last evaluation
-    /// (zeros before the first).
-    pub fn rule_strengths(&self) -> &[f64] {
+    /// (zeros before the first). Takes `&mut self` because an evaluation that visited only
+    /// the rules that can fire leaves the others to be computed here, on demand, from the
+    /// same fuzzified inputs (the same bits as computing them during the evaluation).
+    pub fn rule_strengths(&mut self) -> &[f64] {
+        if self.s.w_stale {
+            self.s.fire(&self.plan);
+            self.s.w_stale = false;
+        }
         &self.s.w
     }
     /// The Mamdani sample grid of output `j` (`lo + k·step`), empty for Sugeno or bad `j`.
@@ -285,6 +323,19 @@ impl Evaluator {
             inputs_out_of_range: s.fuzzify(p, inputs),
             ..Diagnostics::default()
         };
+        s.w_stale = false;
+        if let Some(grid) = &p.firing
+            && let Some(fired) = s.fire_cells(p, grid)
+        {
+            s.w_stale = true;
+            if fired {
+                diag.empty_outputs = s.fired_centroids(p, outputs);
+            } else {
+                s.midpoints(p, outputs);
+                diag.no_rule_fired = true;
+            }
+            return apply_policy(p.policy, diag);
+        }
         let (all_ok, any_pos) = s.fire(p);
         // Σ w in rule order (Sugeno denominator; the no-fire test otherwise). When every w is
         // finite and >= 0, `Σ w == 0` exactly iff no w is > 0 (a sum of non-negative numbers
@@ -297,9 +348,7 @@ impl Evaluator {
             0.0
         };
         if total == 0.0 {
-            for (o, r) in outputs.iter_mut().zip(&p.out.range) {
-                *o = (r[0] + r[1]) / 2.0;
-            }
+            s.midpoints(p, outputs);
             diag.no_rule_fired = true;
         } else if p.sugeno {
             s.sugeno_outputs(p, inputs, total, outputs);
@@ -330,6 +379,60 @@ fn fire_two_inputs<const UNIT: bool>(
         *w = v;
     }
     (!nan, any_pos)
+}
+
+/// The rules of a [`FiringGrid`] model that fire for the fuzzified inputs `mu` (the MFs of
+/// input 1 and of input 2): only the rules of the cells whose two MFs are both > 0 are
+/// visited, and those with strength > 0 are written to `fired` as (rule, strength). Returns
+/// how many, or `None` when some MF is NaN. `weight`: the rule weights, `None` when all are
+/// 1; `prod`: AND is prod (else min).
+///
+/// Exact: with AND min or prod, a rule of any other cell has strength min(μa, μb) or μa·μb
+/// with a factor ≤ 0, so ≤ 0, and contributes nothing to a max aggregation; the strengths
+/// computed are the expressions of [`fire_two_inputs`], in the same operand order.
+#[inline(always)]
+fn fire_cells(
+    mu: [&[f64]; 2],
+    grid: &FiringGrid,
+    weight: Option<&[f64]>,
+    prod: bool,
+    fired: &mut [(u32, f64)],
+) -> Option<usize> {
+    // Per input, the indices of its MFs > 0: every index is stored, and the count advances
+    // past those > 0 (no branch per MF).
+    let mut nonzero = [[0u8; MAX_GRID_MFS]; 2];
+    let mut len = [0usize; 2];
+    let mut nan = false;
+    for ((nonzero, len), mu) in nonzero.iter_mut().zip(&mut len).zip(mu) {
+        // At most MAX_GRID_MFS MFs (FiringGrid::build), so `n` stays below it.
+        let mu = &mu[..mu.len().min(MAX_GRID_MFS)];
+        let mut n = 0;
+        for (&v, k) in mu.iter().zip(0u8..) {
+            nonzero[n & (MAX_GRID_MFS - 1)] = k;
+            n += usize::from(v > 0.0);
+            nan |= v.is_nan();
+        }
+        *len = n;
+    }
+    if nan {
+        return None;
+    }
+    let mut count = 0;
+    for &a in &nonzero[0][..len[0]] {
+        let ma = mu[0][usize::from(a)];
+        for &b in &nonzero[1][..len[1]] {
+            let mb = mu[1][usize::from(b)];
+            let f = if prod { ma * mb } else { fmin(ma, mb) };
+            for &r in grid.rules_of(usize::from(a), usize::from(b)) {
+                let w = weight.map_or(f, |weight| weight[r as usize] * f);
+                if w > 0.0 {
+                    fired[count] = (r, w);
+                    count += 1;
+                }
+            }
+        }
+    }
+    Some(count)
 }
 
 /// Filters `d` by the policy; `Err(Rejected)` when a kind set to [`DiagnosticAction::Error`]
@@ -387,6 +490,78 @@ impl Scratch {
             Some(Builtin::Probor) => self.fire_uniform(p, |a, b| a + b - a * b),
             None => self.fire_rules(p),
         }
+    }
+
+    /// Every output at the midpoint of its range (no rule fired).
+    fn midpoints(&self, p: &EvalPlan, outputs: &mut [f64]) {
+        for (o, r) in outputs.iter_mut().zip(&p.out.range) {
+            *o = (r[0] + r[1]) / 2.0;
+        }
+    }
+
+    /// Step 2 on the [`FiringGrid`] path: [`fire_cells`] into `fired`. Returns whether some
+    /// rule fired, or `None` when an MF is NaN (the dense path then runs, which gives NaN its
+    /// exact treatment).
+    fn fire_cells(&mut self, p: &EvalPlan, grid: &FiringGrid) -> Option<bool> {
+        let off = &p.inputs.off;
+        let rules = &p.rules;
+        let n = fire_cells(
+            [&self.ext[off[0]..off[1]], &self.ext[off[1]..off[2]]],
+            grid,
+            (!rules.unit_weights).then_some(&rules.weight[..]),
+            matches!(rules.uniform, Some(Builtin::Prod)),
+            &mut self.fired,
+        )?;
+        self.fired_len = n;
+        Some(n > 0)
+    }
+
+    /// Steps 4–5 on the [`FiringGrid`] path: every output's fused centroid over the rules in
+    /// `fired`. Returns the number of empty output sets.
+    fn fired_centroids(&mut self, p: &EvalPlan, outputs: &mut [f64]) -> u32 {
+        let mut empty_outputs = 0;
+        for (j, out) in outputs.iter_mut().enumerate() {
+            let (lo, hi) = self.merge_fired(p, j);
+            let (y, empty) = self.centroid_of_active(p, j, lo, hi);
+            *out = y;
+            empty_outputs += u32::from(empty);
+        }
+        empty_outputs
+    }
+
+    /// [`Self::merge_slots`] and the active list of [`Self::fused_centroid`] for output `j`
+    /// from the fired rules only: each selected slot's strength is the max over its fired
+    /// rules (order-free for strengths > 0, so the same value as the max in rule order).
+    /// Leaves `fired_slot_w` at 0 again. Returns the union `lo..hi` of the active supports.
+    fn merge_fired(&mut self, p: &EvalPlan, j: usize) -> (usize, usize) {
+        self.fired_slots.clear();
+        for &(r, w) in &self.fired[..self.fired_len] {
+            let s = p.slots.cons_slot[r as usize * p.n_out + j];
+            if s == NO_SLOT {
+                continue;
+            }
+            let merged = &mut self.fired_slot_w[s as usize];
+            if *merged > 0.0 {
+                *merged = fmax(*merged, w);
+            } else {
+                *merged = w;
+                // Within the reserved capacity (distinct slots of one output).
+                self.fired_slots.push(s);
+            }
+        }
+        let (mut lo, mut hi) = (p.points, 0usize);
+        self.active.clear();
+        for &s in &self.fired_slots {
+            let s = s as usize;
+            let w = std::mem::take(&mut self.fired_slot_w[s]);
+            let (a, b) = p.out.support[s];
+            if a < b {
+                lo = lo.min(a);
+                hi = hi.max(b);
+                self.active.push((s * p.points, w));
+            }
+        }
+        (lo, hi)
     }
 
     /// Computes `w` for every rule; returns (all strengths finite and ≥ 0, some strength > 0).
@@ -601,9 +776,8 @@ impl Scratch {
     /// merged consequent rows (exact, order-free), and the two centroid sums run in grid order
     /// exactly as in [`Self::defuzzify`], so the result is bit-identical to the reference path.
     fn fused_centroid(&mut self, p: &EvalPlan, j: usize) -> (f64, bool) {
-        let n = p.points;
         self.merge_slots(p, j);
-        let (mut lo, mut hi) = (n, 0usize);
+        let (mut lo, mut hi) = (p.points, 0usize);
         self.active.clear();
         for &s in p.slots.used(j) {
             let s = s as usize;
@@ -613,9 +787,16 @@ impl Scratch {
                 lo = lo.min(a);
                 hi = hi.max(b);
                 // Within the reserved capacity: no allocation.
-                self.active.push((s * n, w));
+                self.active.push((s * p.points, w));
             }
         }
+        self.centroid_of_active(p, j, lo, hi)
+    }
+
+    /// The centroid of output `j` over the `active` (row offset, strength > 0) pairs, whose
+    /// rows' supports have the union `lo..hi`: the two sums over it, or the range midpoint
+    /// (and `true`) for an empty set.
+    fn centroid_of_active(&self, p: &EvalPlan, j: usize, lo: usize, hi: usize) -> (f64, bool) {
         let [rlo, rhi] = p.out.range[j];
         let mid = (rlo + rhi) / 2.0;
         if lo >= hi {
@@ -904,6 +1085,92 @@ mod tests {
             fresh.eval(&x2, &mut yf).unwrap();
             assert_eq!(yb.map(f64::to_bits), yf.map(f64::to_bits), "at {x2:?}");
         }
+    }
+
+    /// A two-input AND model in every variant the firing grid takes (min and prod AND,
+    /// weights, two rules in one cell, a 0 consequent, a NOT consequent, MFs that overlap by
+    /// more than two, inputs where nothing fires, NaN inputs): bit for bit the reference path,
+    /// outputs, diagnostics and rule strengths.
+    #[test]
+    fn firing_grid_matches_the_reference_path() {
+        let model = |and: &str, weights: [&str; 2]| {
+            format!(
+                "[System]\nName='g'\nNumInputs=2\nNumOutputs=2\nNumRules=7\nAndMethod='{and}'\n\
+                 [Input1]\nName='x'\nRange=[0 1]\nNumMFs=3\nMF1='a':'trimf',[-0.5 0 0.5]\n\
+                 MF2='b':'gaussmf',[0.2 0.5]\nMF3='c':'smf',[0.4 1]\n\
+                 [Input2]\nName='y'\nRange=[-1 1]\nNumMFs=3\nMF1='n':'zmf',[-1 0]\n\
+                 MF2='z':'trimf',[-0.5 0 0.5]\nMF3='p':'trapmf',[0 0.5 1 2]\n\
+                 [Output1]\nName='u'\nRange=[0 1]\nNumMFs=3\nMF1='l':'trimf',[-0.5 0 0.5]\n\
+                 MF2='m':'trimf',[0 0.5 1]\nMF3='h':'trimf',[0.5 1 1.5]\n\
+                 [Output2]\nName='v'\nRange=[-2 2]\nNumMFs=2\nMF1='d':'gaussmf',[0.5 -1]\n\
+                 MF2='e':'gbellmf',[1 2 1]\n[Rules]\n1 1, 1 1 ({}) : 1\n1 2, 2 0 (1) : 1\n\
+                 2 2, 2 -2 (1) : 1\n2 2, 3 2 ({}) : 1\n3 3, 3 1 (1) : 1\n2 3, 0 2 (1) : 1\n\
+                 3 1, -1 1 (1) : 1\n",
+                weights[0], weights[1]
+            )
+        };
+        for and in ["min", "prod"] {
+            for weights in [["1", "1"], ["0.5", "0"]] {
+                let fis = Fis::parse(&model(and, weights), "g.fis").unwrap();
+                let mut ev = Evaluator::new(&fis);
+                assert!(ev.plan.firing.is_some(), "{and} {weights:?}");
+                let mut reference = Evaluator::with_options(
+                    &fis,
+                    EvalOptions {
+                        reference_path: true,
+                        ..Default::default()
+                    },
+                )
+                .unwrap();
+                let (mut y, mut yr) = ([0.0; 2], [0.0; 2]);
+                let mut inputs: Vec<[f64; 2]> = (0..=40)
+                    .flat_map(|i| {
+                        (0..=40).map(move |k| [-0.5 + i as f64 / 20.0, -1.5 + k as f64 / 13.0])
+                    })
+                    .collect();
+                inputs.extend([[f64::NAN, 0.2], [0.3, f64::NAN], [5.0, 5.0], [0.0, -1.0]]);
+                for x in inputs {
+                    let d = ev.eval(&x, &mut y);
+                    let dr = reference.eval(&x, &mut yr);
+                    assert_eq!(d, dr, "{and} {weights:?} at {x:?}");
+                    assert_eq!(
+                        y.map(f64::to_bits),
+                        yr.map(f64::to_bits),
+                        "{and} {weights:?} at {x:?}"
+                    );
+                    let bits = |w: &[f64]| w.iter().map(|w| w.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(ev.rule_strengths()),
+                        bits(reference.rule_strengths()),
+                        "at {x:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Models the firing grid does not take keep the dense rule fold: OR rules, a don't-care
+    /// or NOT antecedent, three inputs, another defuzzifier.
+    #[test]
+    fn firing_grid_only_for_two_input_and_rules() {
+        let model = |rules: &str, defuzz: &str| {
+            format!(
+                "[System]\nName='g'\nNumInputs=2\nNumOutputs=1\nNumRules=1\nDefuzzMethod='{defuzz}'\n\
+                 [Input1]\nName='x'\nRange=[0 1]\nNumMFs=1\nMF1='a':'trimf',[0 0.5 1]\n\
+                 [Input2]\nName='y'\nRange=[0 1]\nNumMFs=1\nMF1='b':'trimf',[0 0.5 1]\n\
+                 [Output1]\nName='u'\nRange=[0 1]\nNumMFs=1\nMF1='l':'trimf',[0 0.5 1]\n\
+                 [Rules]\n{rules}\n"
+            )
+        };
+        let firing = |rules: &str, defuzz: &str| {
+            let fis = Fis::parse(&model(rules, defuzz), "g.fis").unwrap();
+            EvalPlan::new(&fis).firing.is_some()
+        };
+        assert!(firing("1 1, 1 (1) : 1", "centroid"));
+        assert!(!firing("1 1, 1 (1) : 2", "centroid"));
+        assert!(!firing("1 0, 1 (1) : 1", "centroid"));
+        assert!(!firing("1 -1, 1 (1) : 1", "centroid"));
+        assert!(!firing("1 1, 1 (1) : 1", "bisector"));
     }
 
     #[test]

@@ -12,7 +12,9 @@
 //! 5. [`SlotIndex::build`] (Mamdani) — which rows each rule's consequents select, and the
 //!    inverse index (rules per row);
 //! 6. [`SugenoTables::build`] (Sugeno) — the constant/linear rule outputs;
-//! 7. [`EvalPlan::fast_path_applies`] — whether the precomputed fast path is exact for the model.
+//! 7. [`EvalPlan::fast_path_applies`] — whether the precomputed fast path is exact for the model;
+//! 8. [`FiringGrid::build`] (Mamdani, two inputs, AND rules) — the rules of each pair of input
+//!    MFs, so that an evaluation visits only the rules that can fire.
 
 use std::sync::Arc;
 
@@ -483,6 +485,72 @@ impl SlotIndex {
     }
 }
 
+/// Step 8 (Mamdani models of two inputs whose rules all AND one MF of each input with the
+/// built-in min or prod): the rules of each *cell*, a pair (MF `a` of input 1, MF `b` of input
+/// 2). With AND, a rule's strength is 0 unless both of its MFs are > 0, so an evaluation that
+/// knows the MFs > 0 of each input visits only the rules of their cells: at most 4 of 25 for a
+/// partition of 5 MFs per input where at most two neighbours overlap.
+pub(super) struct FiringGrid {
+    /// Number of MFs of input 2 (the cell of (`a`, `b`) is `a · cols + b`, both 0-based).
+    pub cols: usize,
+    /// The rules of cell `c`, in rule order: `cell_rules[cell_start[c]..cell_start[c + 1]]`.
+    pub cell_start: Vec<u32>,
+    pub cell_rules: Vec<u32>,
+}
+
+/// The most MFs per input [`FiringGrid::build`] accepts (the evaluator lists an input's MFs
+/// > 0 in a stack array of this size, with `u8` indices; a power of two).
+pub(super) const MAX_GRID_MFS: usize = 64;
+
+impl FiringGrid {
+    /// `None` unless the model has two inputs of at most [`MAX_GRID_MFS`] MFs each, every rule
+    /// names an MF (no NOT, no don't-care) of each and connects them with AND, and the AND
+    /// method is the built-in min or prod.
+    fn build(fis: &Fis, rules: &RuleTables) -> Option<Self> {
+        if fis.inputs.len() != 2 || !matches!(rules.uniform, Some(Builtin::Min | Builtin::Prod)) {
+            return None;
+        }
+        let (rows, cols) = (fis.inputs[0].mfs.len(), fis.inputs[1].mfs.len());
+        if rows > MAX_GRID_MFS || cols > MAX_GRID_MFS {
+            return None;
+        }
+        let cells = rows * cols;
+        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); cells];
+        for (r, rule) in fis.rules.iter().enumerate() {
+            let &[a, b] = rule.antecedent.as_slice() else {
+                return None;
+            };
+            if rule.connection != Connection::And || a <= 0 || b <= 0 {
+                return None;
+            }
+            let (a, b) = (a as usize - 1, b as usize - 1);
+            if a >= rows || b >= cols {
+                return None;
+            }
+            buckets[a * cols + b].push(r as u32);
+        }
+        let mut cell_start = Vec::with_capacity(cells + 1);
+        let mut cell_rules = Vec::with_capacity(fis.rules.len());
+        for b in &buckets {
+            cell_start.push(cell_rules.len() as u32);
+            cell_rules.extend_from_slice(b);
+        }
+        cell_start.push(cell_rules.len() as u32);
+        Some(FiringGrid {
+            cols,
+            cell_start,
+            cell_rules,
+        })
+    }
+
+    /// The rules of cell (`a`, `b`) (0-based MF indices of inputs 1 and 2), in rule order.
+    #[inline(always)]
+    pub fn rules_of(&self, a: usize, b: usize) -> &[u32] {
+        let c = a * self.cols + b;
+        &self.cell_rules[self.cell_start[c] as usize..self.cell_start[c + 1] as usize]
+    }
+}
+
 /// Step 6 (Sugeno): the rule output functions.
 #[derive(Default)]
 pub(super) struct SugenoTables {
@@ -542,6 +610,9 @@ pub struct EvalPlan {
     pub(super) fast: bool,
     /// Max aggregation: rules sharing a consequent are merged before aggregating.
     pub(super) merge: bool,
+    /// Present when the fused max-aggregation centroid applies and [`FiringGrid::build`]
+    /// accepts the rules: evaluations then visit only the rules that can fire.
+    pub(super) firing: Option<FiringGrid>,
     pub(super) policy: DiagnosticPolicy,
     pub(super) reference: bool,
 }
@@ -615,11 +686,16 @@ impl EvalPlan {
             sug,
             fast: false,
             merge: false,
+            firing: None,
             policy: opts.policy,
             reference: opts.reference_path,
         };
         plan.fast = plan.fast_path_applies();
         plan.merge = matches!(plan.ops.agg, Agg::Max);
+        if plan.fast && plan.merge && !plan.reference && matches!(plan.ops.defuzz, Defuzz::Centroid)
+        {
+            plan.firing = FiringGrid::build(fis, &plan.rules);
+        }
         plan
     }
 

@@ -105,13 +105,15 @@ pub fn read_ref(path: &Path, n_in: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
 /// `../shared/oracle/custom_demo/*.m`.
 pub fn custtip_functions() -> CustomFunctions {
     let mut c = CustomFunctions::new();
-    // custmf.m: trapmf in disguise.
+    // custmf.m: trapmf in disguise. A model that gives it fewer than 4 parameters (the
+    // mutation tests make such files) gets NaN, where custmf.m would stop with an index error.
     c.register_mf("custmf", |x, p| {
+        let q = |i: usize| p.get(i).copied().unwrap_or(f64::NAN);
         MfKind::Trapmf {
-            a: p[0],
-            b: p[1],
-            c: p[2],
-            d: p[3],
+            a: q(0),
+            b: q(1),
+            c: q(2),
+            d: q(3),
         }
         .eval(x)
     });

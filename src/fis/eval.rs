@@ -840,17 +840,51 @@ impl Scratch {
                 }
             }
             [(o0, w0), (o1, w1)] => {
-                for ((&x, &m0), &m1) in grid.iter().zip(row(o0)).zip(row(o1)) {
-                    let g = fmax(imp(w0, m0), imp(w1, m1));
-                    total += g;
-                    sum += g * x;
+                let g = |m0: f64, m1: f64| fmax(imp(w0, m0), imp(w1, m1));
+                let (r0, r1) = (row(o0), row(o1));
+                // Two points per step (half the loop's own instructions); the sums still add
+                // point by point, in grid order.
+                for ((x, m0), m1) in grid
+                    .chunks_exact(2)
+                    .zip(r0.chunks_exact(2))
+                    .zip(r1.chunks_exact(2))
+                {
+                    let gp = [g(m0[0], m1[0]), g(m0[1], m1[1])];
+                    let sp = [gp[0] * x[0], gp[1] * x[1]];
+                    total += gp[0];
+                    sum += sp[0];
+                    total += gp[1];
+                    sum += sp[1];
+                }
+                if grid.len() % 2 == 1 {
+                    let k = grid.len() - 1;
+                    let gk = g(r0[k], r1[k]);
+                    total += gk;
+                    sum += gk * grid[k];
                 }
             }
             [(o0, w0), (o1, w1), (o2, w2)] => {
-                for (((&x, &m0), &m1), &m2) in grid.iter().zip(row(o0)).zip(row(o1)).zip(row(o2)) {
-                    let g = fmax(fmax(imp(w0, m0), imp(w1, m1)), imp(w2, m2));
-                    total += g;
-                    sum += g * x;
+                let g =
+                    |m0: f64, m1: f64, m2: f64| fmax(fmax(imp(w0, m0), imp(w1, m1)), imp(w2, m2));
+                let (r0, r1, r2) = (row(o0), row(o1), row(o2));
+                for (((x, m0), m1), m2) in grid
+                    .chunks_exact(2)
+                    .zip(r0.chunks_exact(2))
+                    .zip(r1.chunks_exact(2))
+                    .zip(r2.chunks_exact(2))
+                {
+                    let gp = [g(m0[0], m1[0], m2[0]), g(m0[1], m1[1], m2[1])];
+                    let sp = [gp[0] * x[0], gp[1] * x[1]];
+                    total += gp[0];
+                    sum += sp[0];
+                    total += gp[1];
+                    sum += sp[1];
+                }
+                if grid.len() % 2 == 1 {
+                    let k = grid.len() - 1;
+                    let gk = g(r0[k], r1[k], r2[k]);
+                    total += gk;
+                    sum += gk * grid[k];
                 }
             }
             _ => {

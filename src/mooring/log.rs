@@ -536,6 +536,102 @@ fn format_u64(chunk: &mut [u8; 24], start: usize, mut v: u64) -> usize {
     start + n
 }
 
+/// Writes `t` into `out` exactly as `format!("{t}")` does (the shortest decimal that reads back
+/// as `t`, without an exponent) and returns the length. The digits come from `zmij` (a
+/// Schubfach formatter, many times cheaper than core's): it returns the same shortest digits
+/// except that, when the value lies exactly halfway between two shortest candidates, it takes
+/// the even one and core the upper one; that case is detected exactly and the upper one taken.
+/// The few values whose halfway test would not be exact in f64 go through core's formatter.
+fn format_f32(out: &mut [u8; 64], t: f32) -> usize {
+    if !t.is_finite() || t == 0.0 {
+        return format_f32_core(out, t);
+    }
+    let mut zbuf = zmij::Buffer::new();
+    let text = zbuf.format_finite(t.abs()).as_bytes();
+    // value = 0.d₁d₂…d_n × 10^point
+    let mut digits = [0u8; 12];
+    let (mut n, mut point, mut after_dot) = (0usize, 0i32, false);
+    let mut bytes = text.iter();
+    for &c in bytes.by_ref() {
+        match c {
+            b'.' => after_dot = true,
+            b'e' => break,
+            b'0' if n == 0 => point -= i32::from(after_dot),
+            _ if n < digits.len() => {
+                digits[n] = c - b'0';
+                n += 1;
+                point += i32::from(!after_dot);
+            }
+            _ => return format_f32_core(out, t),
+        }
+    }
+    let exponent = std::str::from_utf8(bytes.as_slice())
+        .ok()
+        .filter(|e| !e.is_empty())
+        .map_or(Some(0), |e| e.parse::<i32>().ok());
+    let Some(exponent) = exponent else {
+        return format_f32_core(out, t);
+    };
+    point += exponent;
+    while n > 1 && digits[n - 1] == 0 {
+        n -= 1;
+    }
+    let value: u64 = digits[..n].iter().fold(0, |v, &d| v * 10 + u64::from(d));
+    // Digits after the decimal point, j: value·10^-j is the decimal candidate.
+    let j = n as i32 - point;
+    if digits[n - 1] % 2 == 0 {
+        let a = f64::from(t.abs());
+        if (1..=12).contains(&j) {
+            // A halfway case is a = (value + 1/2)·10^-j, i.e. a·2·10^j = 2·value + 1; the
+            // product is exact in f64 (24 + 29 bits for j ≤ 12).
+            #[allow(clippy::cast_precision_loss)]
+            if a * (2.0 * 10f64.powi(j)) == (2 * value + 1) as f64 {
+                digits[n - 1] += 1;
+            }
+        } else {
+            // The candidate equals the value itself (no halfway case), checked exactly when
+            // value·10^-j is below 2^53; otherwise let core decide.
+            #[allow(clippy::cast_precision_loss)]
+            let exact = (-15..=0).contains(&j) && value as f64 * 10f64.powi(-j) == a;
+            if !exact {
+                return format_f32_core(out, t);
+            }
+        }
+    }
+    let mut len = 0;
+    let mut put = |b: u8| {
+        out[len] = b;
+        len += 1;
+    };
+    if t < 0.0 {
+        put(b'-');
+    }
+    let digits = &digits[..n];
+    if point <= 0 {
+        put(b'0');
+        put(b'.');
+        (0..-point).for_each(|_| put(b'0'));
+        digits.iter().for_each(|&d| put(b'0' + d));
+    } else {
+        let point = point as usize;
+        for (k, &d) in digits.iter().enumerate() {
+            if k == point {
+                put(b'.');
+            }
+            put(b'0' + d);
+        }
+        (n..point).for_each(|_| put(b'0'));
+    }
+    len
+}
+
+/// `format!("{t}")` into `out` through core's formatter (≤ 48 bytes for any f32).
+fn format_f32_core(out: &mut [u8; 64], t: f32) -> usize {
+    let mut cursor = &mut out[..];
+    let _ = write!(cursor, "{t}");
+    64 - cursor.len()
+}
+
 /// Writes `x` as [`push_sci`] does into `chunk` from `start` (≤ 2); returns the end index.
 fn format_sci(chunk: &mut [u8; FIELD], start: usize, x: f64) -> usize {
     let mut n = start;
@@ -563,8 +659,10 @@ fn format_sci(chunk: &mut [u8; FIELD], start: usize, x: f64) -> usize {
     let mut e = (e2 * 78_913) >> 18;
     // Round half up by adding 0.5 and truncating: `f64::round` is a libm call on the x86-64
     // baseline (no SSE4.1) and dominated the cost of a CSV row.
+    // Through i64 (the scaled value is below 10^8): one truncating conversion instruction on
+    // x86-64, where a direct f64 -> u64 conversion takes a compare-and-adjust sequence.
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let scaled = |e: i32| (a * pow10(6 - e) + 0.5) as u64;
+    let scaled = |e: i32| (a * pow10(6 - e) + 0.5) as i64 as u64;
     let mut m = scaled(e);
     if m >= 10_000_000 {
         e += 1;
@@ -679,9 +777,7 @@ fn format_row(
     #[allow(clippy::cast_possible_truncation)]
     let t32 = time as f32;
     let mut tbuf = [0u8; 64];
-    let mut cursor = &mut tbuf[..];
-    let _ = write!(cursor, "{t32}");
-    let tlen = 64 - cursor.len();
+    let tlen = format_f32(&mut tbuf, t32);
     w.bytes(&tbuf[..tlen]);
     for ((p, r), a) in platforms.iter().zip(results).zip(alarms) {
         for x in [
@@ -782,6 +878,52 @@ mod tests {
         }
         let sign = if x < 0.0 { "-" } else { "" };
         format!("{sign}{}.{:06}e{e}", m / 1_000_000, m % 1_000_000)
+    }
+
+    /// The time column's formatter against `format!("{t}")`: a spread of bit patterns over
+    /// every f32, the times of 0.01, 0.05 and 0.1 s steps over 3 hours and more, the halfway
+    /// cases (zmij and core break the tie differently there), and the special values.
+    #[test]
+    fn time_column_is_the_shortest_f32_form_byte_for_byte() {
+        let check = |t: f32| {
+            let mut out = [0u8; 64];
+            let n = super::format_f32(&mut out, t);
+            assert_eq!(
+                std::str::from_utf8(&out[..n]).unwrap(),
+                format!("{t}"),
+                "{:#x}",
+                t.to_bits()
+            );
+        };
+        for bits in (0..=u32::MAX).step_by(65_521) {
+            check(f32::from_bits(bits));
+        }
+        for dt in [0.01f64, 0.05, 0.1] {
+            for k in 0..120_000 {
+                #[allow(clippy::cast_possible_truncation)]
+                check((f64::from(k) * dt) as f32);
+            }
+        }
+        // Halfway between two shortest candidates, e.g. 1916.28125 -> "1916.2813".
+        for bits in [0x44ef_8900, 0x4529_f880, 0x468d_7420, 0x46a0_eea0] {
+            check(f32::from_bits(bits));
+        }
+        for t in [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            1e-45,
+            1e-7,
+            1e20,
+            f32::MAX,
+            f32::MIN_POSITIVE,
+        ] {
+            check(t);
+        }
+        for t in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            check(t);
+        }
     }
 
     #[test]

@@ -485,6 +485,41 @@ impl SlotIndex {
     }
 }
 
+/// Step 6 (Sugeno): the rule output functions.
+#[derive(Default)]
+pub(super) struct SugenoTables {
+    /// Output `j`'s MFs are `mfs[base[j]..base[j + 1]]`.
+    pub mfs: Vec<SugOut>,
+    pub base: Vec<usize>,
+    /// Linear coefficients (N + 1 per linear MF).
+    pub coef: Vec<f64>,
+}
+
+impl SugenoTables {
+    fn build(fis: &Fis) -> Self {
+        let n_in = fis.inputs.len();
+        let mut t = SugenoTables::default();
+        for v in &fis.outputs {
+            t.base.push(t.mfs.len());
+            for m in &v.mfs {
+                let out = match &m.kind {
+                    MfKind::Constant(c) => SugOut::Constant(*c),
+                    MfKind::Linear(p) => {
+                        let off = t.coef.len();
+                        t.coef.extend_from_slice(&p[..n_in + 1]);
+                        SugOut::Linear(off)
+                    }
+                    // The reader only admits constant/linear Sugeno outputs.
+                    _ => SugOut::Constant(f64::NAN),
+                };
+                t.mfs.push(out);
+            }
+        }
+        t.base.push(t.mfs.len());
+        t
+    }
+}
+
 /// Step 8 (Mamdani models of two inputs whose rules all AND one MF of each input with the
 /// built-in min or prod): the rules of each *cell*, a pair (MF `a` of input 1, MF `b` of input
 /// 2). With AND, a rule's strength is 0 unless both of its MFs are > 0, so an evaluation that
@@ -504,10 +539,14 @@ pub(super) const MAX_GRID_MFS: usize = 64;
 
 impl FiringGrid {
     /// `None` unless the model has two inputs of at most [`MAX_GRID_MFS`] MFs each, every rule
-    /// names an MF (no NOT, no don't-care) of each and connects them with AND, and the AND
-    /// method is the built-in min or prod.
+    /// names an MF (no NOT, no don't-care) of each and connects them with AND, the AND method
+    /// is the built-in min or prod, and every rule weight is finite (a NaN or infinite weight
+    /// can make a strength NaN, which the dense path must see).
     fn build(fis: &Fis, rules: &RuleTables) -> Option<Self> {
-        if fis.inputs.len() != 2 || !matches!(rules.uniform, Some(Builtin::Min | Builtin::Prod)) {
+        if fis.inputs.len() != 2
+            || !matches!(rules.uniform, Some(Builtin::Min | Builtin::Prod))
+            || !rules.weight.iter().all(|w| w.is_finite())
+        {
             return None;
         }
         let (rows, cols) = (fis.inputs[0].mfs.len(), fis.inputs[1].mfs.len());
@@ -548,41 +587,6 @@ impl FiringGrid {
     pub fn rules_of(&self, a: usize, b: usize) -> &[u32] {
         let c = a * self.cols + b;
         &self.cell_rules[self.cell_start[c] as usize..self.cell_start[c + 1] as usize]
-    }
-}
-
-/// Step 6 (Sugeno): the rule output functions.
-#[derive(Default)]
-pub(super) struct SugenoTables {
-    /// Output `j`'s MFs are `mfs[base[j]..base[j + 1]]`.
-    pub mfs: Vec<SugOut>,
-    pub base: Vec<usize>,
-    /// Linear coefficients (N + 1 per linear MF).
-    pub coef: Vec<f64>,
-}
-
-impl SugenoTables {
-    fn build(fis: &Fis) -> Self {
-        let n_in = fis.inputs.len();
-        let mut t = SugenoTables::default();
-        for v in &fis.outputs {
-            t.base.push(t.mfs.len());
-            for m in &v.mfs {
-                let out = match &m.kind {
-                    MfKind::Constant(c) => SugOut::Constant(*c),
-                    MfKind::Linear(p) => {
-                        let off = t.coef.len();
-                        t.coef.extend_from_slice(&p[..n_in + 1]);
-                        SugOut::Linear(off)
-                    }
-                    // The reader only admits constant/linear Sugeno outputs.
-                    _ => SugOut::Constant(f64::NAN),
-                };
-                t.mfs.push(out);
-            }
-        }
-        t.base.push(t.mfs.len());
-        t
     }
 }
 

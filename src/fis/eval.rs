@@ -381,6 +381,30 @@ fn fire_two_inputs<const UNIT: bool>(
     (!nan, any_pos)
 }
 
+/// Adds one grid point's aggregated value `g` at `x` to the centroid sums `Σ g`, `Σ g·x`.
+#[inline(always)]
+fn add_point(total: &mut f64, sum: &mut f64, g: f64, x: f64) {
+    *total += g;
+    *sum += g * x;
+}
+
+/// [`add_point`] for two neighbouring grid points `x[0]`, `x[1]`, in that order (their
+/// products are independent of the sums, so the processor computes them side by side).
+#[inline(always)]
+fn add_two_points(total: &mut f64, sum: &mut f64, g: [f64; 2], x: &[f64]) {
+    let gx = [g[0] * x[0], g[1] * x[1]];
+    *total += g[0];
+    *sum += gx[0];
+    *total += g[1];
+    *sum += gx[1];
+}
+
+/// The index of the last point of `grid` when its length is odd (the point a walk over
+/// `chunks_exact(2)` leaves out).
+fn odd_last(grid: &[f64]) -> Option<usize> {
+    (grid.len() % 2 == 1).then(|| grid.len() - 1)
+}
+
 /// The rules of a [`FiringGrid`] model that fire for the fuzzified inputs `mu` (the MFs of
 /// input 1 and of input 2): only the rules of the cells whose two MFs are both > 0 are
 /// visited, and those with strength > 0 are written to `fired` as (rule, strength). Returns
@@ -834,9 +858,7 @@ impl Scratch {
         match self.active[..] {
             [(o0, w0)] => {
                 for (&x, &m0) in grid.iter().zip(row(o0)) {
-                    let g = imp(w0, m0);
-                    total += g;
-                    sum += g * x;
+                    add_point(&mut total, &mut sum, imp(w0, m0), x);
                 }
             }
             [(o0, w0), (o1, w1)] => {
@@ -849,18 +871,10 @@ impl Scratch {
                     .zip(r0.chunks_exact(2))
                     .zip(r1.chunks_exact(2))
                 {
-                    let gp = [g(m0[0], m1[0]), g(m0[1], m1[1])];
-                    let sp = [gp[0] * x[0], gp[1] * x[1]];
-                    total += gp[0];
-                    sum += sp[0];
-                    total += gp[1];
-                    sum += sp[1];
+                    add_two_points(&mut total, &mut sum, [g(m0[0], m1[0]), g(m0[1], m1[1])], x);
                 }
-                if grid.len() % 2 == 1 {
-                    let k = grid.len() - 1;
-                    let gk = g(r0[k], r1[k]);
-                    total += gk;
-                    sum += gk * grid[k];
+                if let Some(k) = odd_last(grid) {
+                    add_point(&mut total, &mut sum, g(r0[k], r1[k]), grid[k]);
                 }
             }
             [(o0, w0), (o1, w1), (o2, w2)] => {
@@ -874,17 +888,10 @@ impl Scratch {
                     .zip(r2.chunks_exact(2))
                 {
                     let gp = [g(m0[0], m1[0], m2[0]), g(m0[1], m1[1], m2[1])];
-                    let sp = [gp[0] * x[0], gp[1] * x[1]];
-                    total += gp[0];
-                    sum += sp[0];
-                    total += gp[1];
-                    sum += sp[1];
+                    add_two_points(&mut total, &mut sum, gp, x);
                 }
-                if grid.len() % 2 == 1 {
-                    let k = grid.len() - 1;
-                    let gk = g(r0[k], r1[k], r2[k]);
-                    total += gk;
-                    sum += gk * grid[k];
+                if let Some(k) = odd_last(grid) {
+                    add_point(&mut total, &mut sum, g(r0[k], r1[k], r2[k]), grid[k]);
                 }
             }
             _ => {
@@ -893,8 +900,7 @@ impl Scratch {
                     for &(off, w) in &self.active {
                         g = fmax(g, imp(w, rows[off + k]));
                     }
-                    total += g;
-                    sum += g * x;
+                    add_point(&mut total, &mut sum, g, x);
                 }
             }
         }

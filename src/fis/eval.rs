@@ -52,7 +52,8 @@ use super::Fis;
 use super::error::{EvalError, FisError};
 use super::mf::{fmax, fmin};
 use super::plan::{
-    Agg, Builtin, Defuzz, EvalPlan, FiringGrid, Imp, MAX_GRID_MFS, NO_SLOT, Norm, SugOut,
+    Agg, Builtin, CellRules, Defuzz, EvalPlan, FiringGrid, Imp, MAX_GRID_MFS, NO_RULE, NO_SLOT,
+    Norm, SugOut,
 };
 
 /// MATLAB's default number of output sample points (old `evalfis` doc; fis.c `MF_POINT_N`,
@@ -405,6 +406,34 @@ fn odd_last(grid: &[f64]) -> Option<usize> {
     (grid.len() % 2 == 1).then(|| grid.len() - 1)
 }
 
+/// The cells of a [`FiringGrid`] whose two MFs are both > 0: `nonzero[i][..len[i]]` lists
+/// input `i`'s MFs > 0 (0-based), `mu[i]` its membership degrees.
+struct CellVisit<'a> {
+    nonzero: &'a [[u8; MAX_GRID_MFS]; 2],
+    len: [usize; 2],
+    mu: [&'a [f64]; 2],
+    cols: usize,
+    /// AND is prod (else min).
+    prod: bool,
+}
+
+impl CellVisit<'_> {
+    /// Calls `cell(c, f)` for every such cell `c` (`a · cols + b`) with its AND of the two
+    /// degrees, `f = min(μa, μb)` or `μa · μb` (the operand order of [`fire_two_inputs`]).
+    #[inline(always)]
+    fn for_each(&self, mut cell: impl FnMut(usize, f64)) {
+        for &a in &self.nonzero[0][..self.len[0]] {
+            let ma = self.mu[0][usize::from(a)];
+            let row = usize::from(a) * self.cols;
+            for &b in &self.nonzero[1][..self.len[1]] {
+                let mb = self.mu[1][usize::from(b)];
+                let f = if self.prod { ma * mb } else { fmin(ma, mb) };
+                cell(row + usize::from(b), f);
+            }
+        }
+    }
+}
+
 /// The rules of a [`FiringGrid`] model that fire for the fuzzified inputs `mu` (the MFs of
 /// input 1 and of input 2): only the rules of the cells whose two MFs are both > 0 are
 /// visited, and those with strength > 0 are written to `fired` as (rule, strength). Returns
@@ -442,19 +471,31 @@ fn fire_cells(
         return None;
     }
     let mut count = 0;
-    for &a in &nonzero[0][..len[0]] {
-        let ma = mu[0][usize::from(a)];
-        for &b in &nonzero[1][..len[1]] {
-            let mb = mu[1][usize::from(b)];
-            let f = if prod { ma * mb } else { fmin(ma, mb) };
-            for &r in grid.rules_of(usize::from(a), usize::from(b)) {
-                let w = weight.map_or(f, |weight| weight[r as usize] * f);
-                if w > 0.0 {
-                    fired[count] = (r, w);
-                    count += 1;
-                }
-            }
+    let mut fire = |r: u32, f: f64| {
+        let w = weight.map_or(f, |weight| weight[r as usize] * f);
+        if w > 0.0 {
+            fired[count] = (r, w);
+            count += 1;
         }
+    };
+    let cells = CellVisit {
+        nonzero: &nonzero,
+        len,
+        mu,
+        cols: grid.cols,
+        prod,
+    };
+    match &grid.cells {
+        CellRules::One(rule) => cells.for_each(|c, f| {
+            if rule[c] != NO_RULE {
+                fire(rule[c], f);
+            }
+        }),
+        CellRules::Many { start, rules } => cells.for_each(|c, f| {
+            for &r in &rules[start[c] as usize..start[c + 1] as usize] {
+                fire(r, f);
+            }
+        }),
     }
     Some(count)
 }
@@ -487,19 +528,19 @@ impl Scratch {
     /// of inputs outside their range.
     fn fuzzify(&mut self, p: &EvalPlan, inputs: &[f64]) -> u32 {
         let t = &p.inputs;
-        let n_mu = t.n_mu();
         let mut out_of_range = 0;
-        for (i, &x) in inputs.iter().enumerate() {
-            let [lo, hi] = t.range[i];
-            if x < lo || x > hi {
-                out_of_range += 1;
+        for ((&x, range), ends) in inputs.iter().zip(&t.range).zip(t.off.windows(2)) {
+            let [lo, hi] = *range;
+            out_of_range += u32::from(x < lo || x > hi);
+            let (mfs, mu) = (&t.mfs[ends[0]..ends[1]], &mut self.ext[ends[0]..ends[1]]);
+            for (mu, mf) in mu.iter_mut().zip(mfs) {
+                *mu = mf.eval(x);
             }
-            for m in t.off[i]..t.off[i + 1] {
-                let v = t.mfs[m].eval(x);
-                self.ext[m] = v;
-                if p.rules.uses_not {
-                    self.ext[n_mu + m] = 1.0 - v;
-                }
+        }
+        if p.rules.uses_not {
+            let (mu, rest) = self.ext.split_at_mut(t.n_mu());
+            for (not, &mu) in rest.iter_mut().zip(mu.iter()) {
+                *not = 1.0 - mu;
             }
         }
         out_of_range
@@ -1133,7 +1174,9 @@ mod tests {
     /// outputs, diagnostics and rule strengths.
     #[test]
     fn firing_grid_matches_the_reference_path() {
-        let model = |and: &str, weights: [&str; 2]| {
+        // `shared` is the fourth rule's cell: "2 2" shares the third rule's (several rules
+        // per cell), "3 2" is a cell of its own (one rule per cell).
+        let model = |and: &str, weights: [&str; 2], shared: &str| {
             format!(
                 "[System]\nName='g'\nNumInputs=2\nNumOutputs=2\nNumRules=7\nAndMethod='{and}'\n\
                  [Input1]\nName='x'\nRange=[0 1]\nNumMFs=3\nMF1='a':'trimf',[-0.5 0 0.5]\n\
@@ -1144,47 +1187,57 @@ mod tests {
                  MF2='m':'trimf',[0 0.5 1]\nMF3='h':'trimf',[0.5 1 1.5]\n\
                  [Output2]\nName='v'\nRange=[-2 2]\nNumMFs=2\nMF1='d':'gaussmf',[0.5 -1]\n\
                  MF2='e':'gbellmf',[1 2 1]\n[Rules]\n1 1, 1 1 ({}) : 1\n1 2, 2 0 (1) : 1\n\
-                 2 2, 2 -2 (1) : 1\n2 2, 3 2 ({}) : 1\n3 3, 3 1 (1) : 1\n2 3, 0 2 (1) : 1\n\
+                 2 2, 2 -2 (1) : 1\n{shared}, 3 2 ({}) : 1\n3 3, 3 1 (1) : 1\n2 3, 0 2 (1) : 1\n\
                  3 1, -1 1 (1) : 1\n",
                 weights[0], weights[1]
             )
         };
-        for and in ["min", "prod"] {
-            for weights in [["1", "1"], ["0.5", "0"]] {
-                let fis = Fis::parse(&model(and, weights), "g.fis").unwrap();
-                let mut ev = Evaluator::new(&fis);
-                assert!(ev.plan.firing.is_some(), "{and} {weights:?}");
-                let mut reference = Evaluator::with_options(
-                    &fis,
-                    EvalOptions {
-                        reference_path: true,
-                        ..Default::default()
-                    },
-                )
-                .unwrap();
-                let (mut y, mut yr) = ([0.0; 2], [0.0; 2]);
-                let mut inputs: Vec<[f64; 2]> = (0..=40)
-                    .flat_map(|i| {
-                        (0..=40).map(move |k| [-0.5 + i as f64 / 20.0, -1.5 + k as f64 / 13.0])
-                    })
-                    .collect();
-                inputs.extend([[f64::NAN, 0.2], [0.3, f64::NAN], [5.0, 5.0], [0.0, -1.0]]);
-                for x in inputs {
-                    let d = ev.eval(&x, &mut y);
-                    let dr = reference.eval(&x, &mut yr);
-                    assert_eq!(d, dr, "{and} {weights:?} at {x:?}");
-                    assert_eq!(
-                        y.map(f64::to_bits),
-                        yr.map(f64::to_bits),
-                        "{and} {weights:?} at {x:?}"
-                    );
-                    let bits = |w: &[f64]| w.iter().map(|w| w.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(
-                        bits(ev.rule_strengths()),
-                        bits(reference.rule_strengths()),
-                        "at {x:?}"
-                    );
-                }
+        let cases = ["min", "prod"].into_iter().flat_map(|and| {
+            [["1", "1"], ["0.5", "0"]]
+                .into_iter()
+                .flat_map(move |weights| ["2 2", "3 2"].map(|shared| (and, weights, shared)))
+        });
+        for (and, weights, shared) in cases {
+            let fis = Fis::parse(&model(and, weights, shared), "g.fis").unwrap();
+            let mut ev = Evaluator::new(&fis);
+            let Some(grid) = &ev.plan.firing else {
+                panic!("{and} {weights:?} {shared}: no firing grid");
+            };
+            assert_eq!(
+                matches!(grid.cells, CellRules::One(_)),
+                shared == "3 2",
+                "{shared}"
+            );
+            let mut reference = Evaluator::with_options(
+                &fis,
+                EvalOptions {
+                    reference_path: true,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let (mut y, mut yr) = ([0.0; 2], [0.0; 2]);
+            let mut inputs: Vec<[f64; 2]> = (0..=40)
+                .flat_map(|i| {
+                    (0..=40).map(move |k| [-0.5 + i as f64 / 20.0, -1.5 + k as f64 / 13.0])
+                })
+                .collect();
+            inputs.extend([[f64::NAN, 0.2], [0.3, f64::NAN], [5.0, 5.0], [0.0, -1.0]]);
+            for x in inputs {
+                let d = ev.eval(&x, &mut y);
+                let dr = reference.eval(&x, &mut yr);
+                assert_eq!(d, dr, "{and} {weights:?} at {x:?}");
+                assert_eq!(
+                    y.map(f64::to_bits),
+                    yr.map(f64::to_bits),
+                    "{and} {weights:?} at {x:?}"
+                );
+                let bits = |w: &[f64]| w.iter().map(|w| w.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(ev.rule_strengths()),
+                    bits(reference.rule_strengths()),
+                    "at {x:?}"
+                );
             }
         }
     }

@@ -528,10 +528,20 @@ impl SugenoTables {
 pub(super) struct FiringGrid {
     /// Number of MFs of input 2 (the cell of (`a`, `b`) is `a · cols + b`, both 0-based).
     pub cols: usize,
-    /// The rules of cell `c`, in rule order: `cell_rules[cell_start[c]..cell_start[c + 1]]`.
-    pub cell_start: Vec<u32>,
-    pub cell_rules: Vec<u32>,
+    /// The rules of each cell.
+    pub cells: CellRules,
 }
+
+/// The rules of each cell of a [`FiringGrid`].
+pub(super) enum CellRules {
+    /// No cell has two rules (a rule table): per cell its rule, or [`NO_RULE`].
+    One(Vec<u32>),
+    /// The rules of cell `c`, in rule order: `rules[start[c]..start[c + 1]]`.
+    Many { start: Vec<u32>, rules: Vec<u32> },
+}
+
+/// [`CellRules::One`] marker for a cell without a rule.
+pub(super) const NO_RULE: u32 = u32::MAX;
 
 /// The most MFs per input [`FiringGrid::build`] accepts (the evaluator lists an input's MFs
 /// > 0 in a stack array of this size, with `u8` indices; a power of two).
@@ -553,8 +563,8 @@ impl FiringGrid {
         if rows > MAX_GRID_MFS || cols > MAX_GRID_MFS {
             return None;
         }
-        let cells = rows * cols;
-        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); cells];
+        let n_cells = rows * cols;
+        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); n_cells];
         for (r, rule) in fis.rules.iter().enumerate() {
             let &[a, b] = rule.antecedent.as_slice() else {
                 return None;
@@ -568,25 +578,24 @@ impl FiringGrid {
             }
             buckets[a * cols + b].push(r as u32);
         }
-        let mut cell_start = Vec::with_capacity(cells + 1);
-        let mut cell_rules = Vec::with_capacity(fis.rules.len());
-        for b in &buckets {
-            cell_start.push(cell_rules.len() as u32);
-            cell_rules.extend_from_slice(b);
-        }
-        cell_start.push(cell_rules.len() as u32);
-        Some(FiringGrid {
-            cols,
-            cell_start,
-            cell_rules,
-        })
-    }
-
-    /// The rules of cell (`a`, `b`) (0-based MF indices of inputs 1 and 2), in rule order.
-    #[inline(always)]
-    pub fn rules_of(&self, a: usize, b: usize) -> &[u32] {
-        let c = a * self.cols + b;
-        &self.cell_rules[self.cell_start[c] as usize..self.cell_start[c + 1] as usize]
+        let cells = if buckets.iter().all(|b| b.len() <= 1) {
+            CellRules::One(
+                buckets
+                    .iter()
+                    .map(|b| b.first().copied().unwrap_or(NO_RULE))
+                    .collect(),
+            )
+        } else {
+            let mut start = Vec::with_capacity(n_cells + 1);
+            let mut rules = Vec::with_capacity(fis.rules.len());
+            for b in &buckets {
+                start.push(rules.len() as u32);
+                rules.extend_from_slice(b);
+            }
+            start.push(rules.len() as u32);
+            CellRules::Many { start, rules }
+        };
+        Some(FiringGrid { cols, cells })
     }
 }
 

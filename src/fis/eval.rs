@@ -168,8 +168,10 @@ struct Scratch {
     vals: Vec<f64>,
     /// Merged strength per row slot.
     slot_w: Vec<f64>,
-    /// Active (row offset, strength) pairs of the current output (capacity reserved).
+    /// Active (row offset, strength) pairs of the current output: the first `active_len`
+    /// (sized to the most row slots of one output).
     active: Vec<(usize, f64)>,
+    active_len: usize,
     /// Aggregated fuzzy set of the current output on its grid.
     agg_buf: Vec<f64>,
     /// One grid point's implied values, rule by rule (custom aggregation).
@@ -180,7 +182,8 @@ struct Scratch {
     fired_len: usize,
     /// Merged strength per row slot on the [`FiringGrid`] path: 0 between evaluations.
     fired_slot_w: Vec<f64>,
-    /// The row slots the fired rules select for the current output (capacity reserved).
+    /// The row slots the fired rules select for the current output (sized to the most row
+    /// slots of one output).
     fired_slots: Vec<u32>,
     /// `w` was not computed by the last evaluation (the [`FiringGrid`] path computes only the
     /// rules that can fire); [`Evaluator::rule_strengths`] computes it from `ext` on demand.
@@ -197,7 +200,8 @@ impl Scratch {
             w: vec![0.0; p.n_rules],
             vals: vec![0.0; p.n_in],
             slot_w: vec![0.0; p.out.support.len()],
-            active: Vec::with_capacity(p.slots.max_slots_per_output),
+            active: vec![(0, 0.0); p.slots.max_slots_per_output],
+            active_len: 0,
             agg_buf: vec![0.0; if p.sugeno { 0 } else { p.points }],
             col: vec![0.0; p.n_rules],
             fired: vec![(0, 0.0); if p.firing.is_some() { p.n_rules } else { 0 }],
@@ -210,7 +214,7 @@ impl Scratch {
                     0
                 }
             ],
-            fired_slots: Vec::with_capacity(p.slots.max_slots_per_output),
+            fired_slots: vec![0; p.slots.max_slots_per_output],
             w_stale: false,
         }
     }
@@ -406,6 +410,62 @@ fn odd_last(grid: &[f64]) -> Option<usize> {
     (grid.len() % 2 == 1).then(|| grid.len() - 1)
 }
 
+/// Merges the fired rules' strengths per row slot of output `j`: `cons_slot[r · n_out + j]`
+/// is rule `r`'s slot for it ([`NO_SLOT`] for a 0 consequent); `merged[s]` (0 for every slot
+/// on entry) becomes the max strength of the rules that select `s`, and each slot selected is
+/// listed once in `slots`. Returns how many. The max is order-free for strengths > 0, so it
+/// is the value of the max in rule order.
+fn merge_fired_slots(
+    fired: &[(u32, f64)],
+    cons_slot: &[u32],
+    (n_out, j): (usize, usize),
+    merged: &mut [f64],
+    slots: &mut [u32],
+) -> usize {
+    let mut n = 0;
+    for &(r, w) in fired {
+        let s = cons_slot[r as usize * n_out + j];
+        if s == NO_SLOT {
+            continue;
+        }
+        let m = &mut merged[s as usize];
+        if *m > 0.0 {
+            *m = fmax(*m, w);
+        } else {
+            *m = w;
+            // At most the output's row slots.
+            slots[n] = s;
+            n += 1;
+        }
+    }
+    n
+}
+
+/// The active (row offset, strength) pairs of `slots` with their merged strengths, resetting
+/// `merged` to 0; slots whose row is all zero are left out. Returns (how many, the union
+/// `lo..hi` of their supports).
+fn activate(
+    slots: &[u32],
+    merged: &mut [f64],
+    support: &[(usize, usize)],
+    points: usize,
+    active: &mut [(usize, f64)],
+) -> (usize, usize, usize) {
+    let (mut n, mut lo, mut hi) = (0, points, 0usize);
+    for &s in slots {
+        let s = s as usize;
+        let w = std::mem::take(&mut merged[s]);
+        let (a, b) = support[s];
+        if a < b {
+            lo = lo.min(a);
+            hi = hi.max(b);
+            active[n] = (s * points, w);
+            n += 1;
+        }
+    }
+    (n, lo, hi)
+}
+
 /// The cells of a [`FiringGrid`] whose two MFs are both > 0: `nonzero[i][..len[i]]` lists
 /// input `i`'s MFs > 0 (0-based), `mu[i]` its membership degrees.
 struct CellVisit<'a> {
@@ -599,33 +659,21 @@ impl Scratch {
     /// rules (order-free for strengths > 0, so the same value as the max in rule order).
     /// Leaves `fired_slot_w` at 0 again. Returns the union `lo..hi` of the active supports.
     fn merge_fired(&mut self, p: &EvalPlan, j: usize) -> (usize, usize) {
-        self.fired_slots.clear();
-        for &(r, w) in &self.fired[..self.fired_len] {
-            let s = p.slots.cons_slot[r as usize * p.n_out + j];
-            if s == NO_SLOT {
-                continue;
-            }
-            let merged = &mut self.fired_slot_w[s as usize];
-            if *merged > 0.0 {
-                *merged = fmax(*merged, w);
-            } else {
-                *merged = w;
-                // Within the reserved capacity (distinct slots of one output).
-                self.fired_slots.push(s);
-            }
-        }
-        let (mut lo, mut hi) = (p.points, 0usize);
-        self.active.clear();
-        for &s in &self.fired_slots {
-            let s = s as usize;
-            let w = std::mem::take(&mut self.fired_slot_w[s]);
-            let (a, b) = p.out.support[s];
-            if a < b {
-                lo = lo.min(a);
-                hi = hi.max(b);
-                self.active.push((s * p.points, w));
-            }
-        }
+        let n = merge_fired_slots(
+            &self.fired[..self.fired_len],
+            &p.slots.cons_slot,
+            (p.n_out, j),
+            &mut self.fired_slot_w,
+            &mut self.fired_slots,
+        );
+        let (len, lo, hi) = activate(
+            &self.fired_slots[..n],
+            &mut self.fired_slot_w,
+            &p.out.support,
+            p.points,
+            &mut self.active,
+        );
+        self.active_len = len;
         (lo, hi)
     }
 
@@ -843,7 +891,7 @@ impl Scratch {
     fn fused_centroid(&mut self, p: &EvalPlan, j: usize) -> (f64, bool) {
         self.merge_slots(p, j);
         let (mut lo, mut hi) = (p.points, 0usize);
-        self.active.clear();
+        let mut len = 0;
         for &s in p.slots.used(j) {
             let s = s as usize;
             let w = self.slot_w[s];
@@ -851,10 +899,12 @@ impl Scratch {
             if w > 0.0 && a < b {
                 lo = lo.min(a);
                 hi = hi.max(b);
-                // Within the reserved capacity: no allocation.
-                self.active.push((s * p.points, w));
+                // At most the output's row slots.
+                self.active[len] = (s * p.points, w);
+                len += 1;
             }
         }
+        self.active_len = len;
         self.centroid_of_active(p, j, lo, hi)
     }
 
@@ -896,7 +946,8 @@ impl Scratch {
         let grid = &p.out.grid[j * n + lo..j * n + hi];
         let row = |off: usize| &rows[off + lo..off + hi];
         let (mut total, mut sum) = (0.0, 0.0);
-        match self.active[..] {
+        let active = &self.active[..self.active_len];
+        match *active {
             [(o0, w0)] => {
                 for (&x, &m0) in grid.iter().zip(row(o0)) {
                     add_point(&mut total, &mut sum, imp(w0, m0), x);
@@ -938,7 +989,7 @@ impl Scratch {
             _ => {
                 for (k, &x) in (lo..hi).zip(grid) {
                     let mut g = 0.0;
-                    for &(off, w) in &self.active {
+                    for &(off, w) in active {
                         g = fmax(g, imp(w, rows[off + k]));
                     }
                     add_point(&mut total, &mut sum, g, x);

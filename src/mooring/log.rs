@@ -583,7 +583,7 @@ fn format_f32(out: &mut [u8; 64], t: f32) -> usize {
         let a = f64::from(t.abs());
         if (1..=12).contains(&j) {
             // A halfway case is a = (value + 1/2)·10^-j, i.e. a·2·10^j = 2·value + 1; the
-            // product is exact in f64 (24 + 29 bits for j ≤ 12).
+            // product is exact in f64 (24 + 28 significant bits for j ≤ 12).
             #[allow(clippy::cast_precision_loss)]
             if a * (2.0 * 10f64.powi(j)) == (2 * value + 1) as f64 {
                 digits[n - 1] += 1;

@@ -441,24 +441,22 @@ fn merge_fired_slots(
     n
 }
 
-/// The active (row offset, strength) pairs of `slots` with their merged strengths, resetting
-/// `merged` to 0; slots whose row is all zero are left out. Returns (how many, the union
-/// `lo..hi` of their supports).
+/// The active list of one output from (row slot, merged strength) pairs: the slots with
+/// strength > 0 whose row is not all zero, as (row offset, strength) into `active`. Returns
+/// (how many, the union `lo..hi` of their supports).
 fn activate(
-    slots: &[u32],
-    merged: &mut [f64],
+    slots: impl Iterator<Item = (usize, f64)>,
     support: &[(usize, usize)],
     points: usize,
     active: &mut [(usize, f64)],
 ) -> (usize, usize, usize) {
     let (mut n, mut lo, mut hi) = (0, points, 0usize);
-    for &s in slots {
-        let s = s as usize;
-        let w = std::mem::take(&mut merged[s]);
+    for (s, w) in slots {
         let (a, b) = support[s];
-        if a < b {
+        if w > 0.0 && a < b {
             lo = lo.min(a);
             hi = hi.max(b);
+            // At most the output's row slots.
             active[n] = (s * points, w);
             n += 1;
         }
@@ -666,13 +664,11 @@ impl Scratch {
             &mut self.fired_slot_w,
             &mut self.fired_slots,
         );
-        let (len, lo, hi) = activate(
-            &self.fired_slots[..n],
-            &mut self.fired_slot_w,
-            &p.out.support,
-            p.points,
-            &mut self.active,
-        );
+        let merged = &mut self.fired_slot_w;
+        let slots = self.fired_slots[..n]
+            .iter()
+            .map(|&s| (s as usize, std::mem::take(&mut merged[s as usize])));
+        let (len, lo, hi) = activate(slots, &p.out.support, p.points, &mut self.active);
         self.active_len = len;
         (lo, hi)
     }
@@ -817,7 +813,7 @@ impl Scratch {
     /// and ≥ 0) allows the fast path. Returns the number of empty output sets.
     fn mamdani_outputs(&mut self, p: &EvalPlan, all_ok: bool, outputs: &mut [f64]) -> u32 {
         let fast = p.fast && all_ok && !p.reference;
-        let fused = fast && p.merge && matches!(p.ops.defuzz, Defuzz::Centroid);
+        let fused = all_ok && p.fuses_centroid();
         let mut empty_outputs = 0;
         for (j, out) in outputs.iter_mut().enumerate() {
             let (y, empty) = if fused {
@@ -890,20 +886,13 @@ impl Scratch {
     /// exactly as in [`Self::defuzzify`], so the result is bit-identical to the reference path.
     fn fused_centroid(&mut self, p: &EvalPlan, j: usize) -> (f64, bool) {
         self.merge_slots(p, j);
-        let (mut lo, mut hi) = (p.points, 0usize);
-        let mut len = 0;
-        for &s in p.slots.used(j) {
-            let s = s as usize;
-            let w = self.slot_w[s];
-            let (a, b) = p.out.support[s];
-            if w > 0.0 && a < b {
-                lo = lo.min(a);
-                hi = hi.max(b);
-                // At most the output's row slots.
-                self.active[len] = (s * p.points, w);
-                len += 1;
-            }
-        }
+        let slot_w = &self.slot_w;
+        let slots = p
+            .slots
+            .used(j)
+            .iter()
+            .map(|&s| (s as usize, slot_w[s as usize]));
+        let (len, lo, hi) = activate(slots, &p.out.support, p.points, &mut self.active);
         self.active_len = len;
         self.centroid_of_active(p, j, lo, hi)
     }

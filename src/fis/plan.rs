@@ -705,8 +705,7 @@ impl EvalPlan {
         };
         plan.fast = plan.fast_path_applies();
         plan.merge = matches!(plan.ops.agg, Agg::Max);
-        if plan.fast && plan.merge && !plan.reference && matches!(plan.ops.defuzz, Defuzz::Centroid)
-        {
+        if plan.fuses_centroid() {
             plan.firing = FiringGrid::build(fis, &plan.rules);
         }
         plan
@@ -719,6 +718,12 @@ impl EvalPlan {
             && self.out.finite
             && matches!(self.ops.imp, Imp::Min | Imp::Prod)
             && matches!(self.ops.agg, Agg::Max | Agg::Sum | Agg::Probor)
+    }
+
+    /// Max aggregation and the centroid on the fast path: aggregation and defuzzification run
+    /// as one fused pass over the active supports (when every strength is finite and ≥ 0).
+    pub(super) fn fuses_centroid(&self) -> bool {
+        self.fast && !self.reference && self.merge && matches!(self.ops.defuzz, Defuzz::Centroid)
     }
 
     /// Number of FIS inputs.

@@ -550,7 +550,7 @@ fn fire_cells(
             }
         }),
         CellRules::Many { start, rules } => cells.for_each(|c, f| {
-            for &r in &rules[start[c] as usize..start[c + 1] as usize] {
+            for &r in &rules[start[c]..start[c + 1]] {
                 fire(r, f);
             }
         }),

@@ -400,6 +400,18 @@ impl OutputTables {
     }
 }
 
+/// Buckets laid end to end: bucket `i` is `items[start[i]..start[i + 1]]`.
+fn flatten(buckets: &[Vec<u32>]) -> (Vec<usize>, Vec<u32>) {
+    let mut start = Vec::with_capacity(buckets.len() + 1);
+    let mut items = Vec::with_capacity(buckets.iter().map(Vec::len).sum());
+    for b in buckets {
+        start.push(items.len());
+        items.extend_from_slice(b);
+    }
+    start.push(items.len());
+    (start, items)
+}
+
 /// Step 5 (Mamdani): consequent → row slot, and its inverse.
 #[derive(Default)]
 pub(super) struct SlotIndex {
@@ -439,13 +451,7 @@ impl SlotIndex {
                 buckets[s as usize].push((i / n_out) as u32);
             }
         }
-        let mut slot_rules_start = Vec::with_capacity(n_slots + 1);
-        let mut slot_rules = Vec::new();
-        for b in &buckets {
-            slot_rules_start.push(slot_rules.len());
-            slot_rules.extend_from_slice(b);
-        }
-        slot_rules_start.push(slot_rules.len());
+        let (slot_rules_start, slot_rules) = flatten(&buckets);
         let mut used_base = Vec::with_capacity(fis.outputs.len() + 1);
         let mut used_slots = Vec::new();
         for j in 0..fis.outputs.len() {
@@ -537,7 +543,7 @@ pub(super) enum CellRules {
     /// No cell has two rules (a rule table): per cell its rule, or [`NO_RULE`].
     One(Vec<u32>),
     /// The rules of cell `c`, in rule order: `rules[start[c]..start[c + 1]]`.
-    Many { start: Vec<u32>, rules: Vec<u32> },
+    Many { start: Vec<usize>, rules: Vec<u32> },
 }
 
 /// [`CellRules::One`] marker for a cell without a rule.
@@ -586,13 +592,7 @@ impl FiringGrid {
                     .collect(),
             )
         } else {
-            let mut start = Vec::with_capacity(n_cells + 1);
-            let mut rules = Vec::with_capacity(fis.rules.len());
-            for b in &buckets {
-                start.push(rules.len() as u32);
-                rules.extend_from_slice(b);
-            }
-            start.push(rules.len() as u32);
+            let (start, rules) = flatten(&buckets);
             CellRules::Many { start, rules }
         };
         Some(FiringGrid { cols, cells })

@@ -168,9 +168,9 @@ struct Scratch {
     vals: Vec<f64>,
     /// Merged strength per row slot.
     slot_w: Vec<f64>,
-    /// Active (row offset, strength) pairs of the current output: the first `active_len`
+    /// Active rows of the current output: the first `active_len`
     /// (sized to the most row slots of one output).
-    active: Vec<(usize, f64)>,
+    active: Vec<ActiveRow>,
     active_len: usize,
     /// Aggregated fuzzy set of the current output on its grid.
     agg_buf: Vec<f64>,
@@ -200,7 +200,7 @@ impl Scratch {
             w: vec![0.0; p.n_rules],
             vals: vec![0.0; p.n_in],
             slot_w: vec![0.0; p.out.support.len()],
-            active: vec![(0, 0.0); p.slots.max_slots_per_output],
+            active: vec![ActiveRow::default(); p.slots.max_slots_per_output],
             active_len: 0,
             agg_buf: vec![0.0; if p.sugeno { 0 } else { p.points }],
             col: vec![0.0; p.n_rules],
@@ -404,6 +404,114 @@ fn add_two_points(total: &mut f64, sum: &mut f64, g: [f64; 2], x: &[f64]) {
     *sum += gx[1];
 }
 
+/// One output's grid and the plan's sampled rows: adds grid points `lo..hi` to the centroid
+/// sums `(Σ g, Σ g·x)`, in grid order, with `g_k = max_s imp(W_s, row_s[k])` over the rows
+/// given (two points per step for 1–3 rows, which halves the loop's own instructions; the
+/// sums still add point by point).
+struct Walk<'a> {
+    grid: &'a [f64],
+    rows: &'a [f64],
+}
+
+impl Walk<'_> {
+    /// Row `r`'s samples at `lo..hi`.
+    #[inline(always)]
+    fn row(&self, r: &ActiveRow, (lo, hi): (usize, usize)) -> &[f64] {
+        &self.rows[r.off + lo..r.off + hi]
+    }
+
+    #[inline(always)]
+    fn one(
+        &self,
+        sums: &mut (f64, f64),
+        r0: ActiveRow,
+        span: (usize, usize),
+        imp: impl Fn(f64, f64) -> f64,
+    ) {
+        let (grid, m0) = (&self.grid[span.0..span.1], self.row(&r0, span));
+        let g = |m0: f64| imp(r0.w, m0);
+        let (total, sum) = (&mut sums.0, &mut sums.1);
+        for (x, m0) in grid.chunks_exact(2).zip(m0.chunks_exact(2)) {
+            add_two_points(total, sum, [g(m0[0]), g(m0[1])], x);
+        }
+        if let Some(k) = odd_last(grid) {
+            add_point(total, sum, g(m0[k]), grid[k]);
+        }
+    }
+
+    #[inline(always)]
+    fn two(
+        &self,
+        sums: &mut (f64, f64),
+        [r0, r1]: [ActiveRow; 2],
+        span: (usize, usize),
+        imp: impl Fn(f64, f64) -> f64,
+    ) {
+        let grid = &self.grid[span.0..span.1];
+        let (m0, m1) = (self.row(&r0, span), self.row(&r1, span));
+        let g = |m0: f64, m1: f64| fmax(imp(r0.w, m0), imp(r1.w, m1));
+        let (total, sum) = (&mut sums.0, &mut sums.1);
+        for ((x, m0), m1) in grid
+            .chunks_exact(2)
+            .zip(m0.chunks_exact(2))
+            .zip(m1.chunks_exact(2))
+        {
+            add_two_points(total, sum, [g(m0[0], m1[0]), g(m0[1], m1[1])], x);
+        }
+        if let Some(k) = odd_last(grid) {
+            add_point(total, sum, g(m0[k], m1[k]), grid[k]);
+        }
+    }
+
+    #[inline(always)]
+    fn three(
+        &self,
+        sums: &mut (f64, f64),
+        [r0, r1, r2]: [ActiveRow; 3],
+        span: (usize, usize),
+        imp: impl Fn(f64, f64) -> f64,
+    ) {
+        let grid = &self.grid[span.0..span.1];
+        let (m0, m1, m2) = (
+            self.row(&r0, span),
+            self.row(&r1, span),
+            self.row(&r2, span),
+        );
+        let g = |m0: f64, m1: f64, m2: f64| fmax(fmax(imp(r0.w, m0), imp(r1.w, m1)), imp(r2.w, m2));
+        let (total, sum) = (&mut sums.0, &mut sums.1);
+        for (((x, m0), m1), m2) in grid
+            .chunks_exact(2)
+            .zip(m0.chunks_exact(2))
+            .zip(m1.chunks_exact(2))
+            .zip(m2.chunks_exact(2))
+        {
+            let gp = [g(m0[0], m1[0], m2[0]), g(m0[1], m1[1], m2[1])];
+            add_two_points(total, sum, gp, x);
+        }
+        if let Some(k) = odd_last(grid) {
+            add_point(total, sum, g(m0[k], m1[k], m2[k]), grid[k]);
+        }
+    }
+
+    /// Any number of rows, one point per step.
+    #[inline(always)]
+    fn any(
+        &self,
+        sums: &mut (f64, f64),
+        active: &[ActiveRow],
+        (lo, hi): (usize, usize),
+        imp: impl Fn(f64, f64) -> f64,
+    ) {
+        for (k, &x) in (lo..hi).zip(&self.grid[lo..hi]) {
+            let mut g = 0.0;
+            for r in active {
+                g = fmax(g, imp(r.w, self.rows[r.off + k]));
+            }
+            add_point(&mut sums.0, &mut sums.1, g, x);
+        }
+    }
+}
+
 /// The index of the last point of `grid` when its length is odd (the point a walk over
 /// `chunks_exact(2)` leaves out).
 fn odd_last(grid: &[f64]) -> Option<usize> {
@@ -441,14 +549,28 @@ fn merge_fired_slots(
     n
 }
 
+/// One active consequent row of the current output: its offset into the plan's rows, its
+/// merged strength (> 0) and the grid index range `a..b` outside which the row is 0.
+#[derive(Debug, Clone, Copy, Default)]
+struct ActiveRow {
+    /// Offset of the row in the plan's output rows.
+    off: usize,
+    /// Merged strength (> 0).
+    w: f64,
+    /// Support start (grid index).
+    a: usize,
+    /// Support end (grid index, exclusive).
+    b: usize,
+}
+
 /// The active list of one output from (row slot, merged strength) pairs: the slots with
-/// strength > 0 whose row is not all zero, as (row offset, strength) into `active`. Returns
-/// (how many, the union `lo..hi` of their supports).
+/// strength > 0 whose row is not all zero, into `active`. Returns (how many, the union
+/// `lo..hi` of their supports).
 fn activate(
     slots: impl Iterator<Item = (usize, f64)>,
     support: &[(usize, usize)],
     points: usize,
-    active: &mut [(usize, f64)],
+    active: &mut [ActiveRow],
 ) -> (usize, usize, usize) {
     let (mut n, mut lo, mut hi) = (0, points, 0usize);
     for (s, w) in slots {
@@ -457,7 +579,12 @@ fn activate(
             lo = lo.min(a);
             hi = hi.max(b);
             // At most the output's row slots.
-            active[n] = (s * points, w);
+            active[n] = ActiveRow {
+                off: s * points,
+                w,
+                a,
+                b,
+            };
             n += 1;
         }
     }
@@ -919,8 +1046,13 @@ impl Scratch {
     }
 
     /// The centroid sums `(Σ g_k, Σ g_k x_k)` over `lo..hi` in grid order, with
-    /// `g_k = max_s imp(W_s, row_s[k])` over the active slots (unrolled for 1–3 slots;
+    /// `g_k = max_s imp(W_s, row_s[k])` over the active rows (unrolled for 1–3 rows;
     /// `imp(W_s, m) ≥ +0` for `W_s > 0` and rows ≥ +0, so the max needs no 0 to start from).
+    ///
+    /// Two rows are walked in up to three pieces: where only the first is non-zero, where
+    /// both are, where only the last is. A row outside its support adds `imp(W_s, 0) = +0` to
+    /// a max of values ≥ +0, which changes nothing, and a point where both are 0 adds +0 to
+    /// the sums, so every point keeps its value and the sums their order of terms.
     #[inline(always)]
     fn fused_sums(
         &self,
@@ -928,64 +1060,36 @@ impl Scratch {
         j: usize,
         lo: usize,
         hi: usize,
-        imp: impl Fn(f64, f64) -> f64,
+        imp: impl Fn(f64, f64) -> f64 + Copy,
     ) -> (f64, f64) {
         let n = p.points;
-        let rows = &p.out.rows;
-        let grid = &p.out.grid[j * n + lo..j * n + hi];
-        let row = |off: usize| &rows[off + lo..off + hi];
-        let (mut total, mut sum) = (0.0, 0.0);
-        let active = &self.active[..self.active_len];
-        match *active {
-            [(o0, w0)] => {
-                for (&x, &m0) in grid.iter().zip(row(o0)) {
-                    add_point(&mut total, &mut sum, imp(w0, m0), x);
-                }
+        let walk = Walk {
+            grid: &p.out.grid[j * n..(j + 1) * n],
+            rows: &p.out.rows,
+        };
+        let mut sums = (0.0, 0.0);
+        match *self.active_rows() {
+            [r0] => walk.one(&mut sums, r0, (lo, hi), imp),
+            [r0, r1] => {
+                let (r0, r1) = if r0.a <= r1.a { (r0, r1) } else { (r1, r0) };
+                // r0 alone up to where r1 starts (or r0 ends); both up to where the first
+                // ends (empty when they do not overlap); then the one that ends last.
+                let alone = r1.a.min(r0.b);
+                let both = r0.b.min(r1.b).max(r1.a);
+                walk.one(&mut sums, r0, (r0.a, alone), imp);
+                walk.two(&mut sums, [r0, r1], (r1.a, both), imp);
+                let last = if r1.b >= r0.b { r1 } else { r0 };
+                walk.one(&mut sums, last, (both, last.b), imp);
             }
-            [(o0, w0), (o1, w1)] => {
-                let g = |m0: f64, m1: f64| fmax(imp(w0, m0), imp(w1, m1));
-                let (r0, r1) = (row(o0), row(o1));
-                // Two points per step (half the loop's own instructions); the sums still add
-                // point by point, in grid order.
-                for ((x, m0), m1) in grid
-                    .chunks_exact(2)
-                    .zip(r0.chunks_exact(2))
-                    .zip(r1.chunks_exact(2))
-                {
-                    add_two_points(&mut total, &mut sum, [g(m0[0], m1[0]), g(m0[1], m1[1])], x);
-                }
-                if let Some(k) = odd_last(grid) {
-                    add_point(&mut total, &mut sum, g(r0[k], r1[k]), grid[k]);
-                }
-            }
-            [(o0, w0), (o1, w1), (o2, w2)] => {
-                let g =
-                    |m0: f64, m1: f64, m2: f64| fmax(fmax(imp(w0, m0), imp(w1, m1)), imp(w2, m2));
-                let (r0, r1, r2) = (row(o0), row(o1), row(o2));
-                for (((x, m0), m1), m2) in grid
-                    .chunks_exact(2)
-                    .zip(r0.chunks_exact(2))
-                    .zip(r1.chunks_exact(2))
-                    .zip(r2.chunks_exact(2))
-                {
-                    let gp = [g(m0[0], m1[0], m2[0]), g(m0[1], m1[1], m2[1])];
-                    add_two_points(&mut total, &mut sum, gp, x);
-                }
-                if let Some(k) = odd_last(grid) {
-                    add_point(&mut total, &mut sum, g(r0[k], r1[k], r2[k]), grid[k]);
-                }
-            }
-            _ => {
-                for (k, &x) in (lo..hi).zip(grid) {
-                    let mut g = 0.0;
-                    for &(off, w) in active {
-                        g = fmax(g, imp(w, rows[off + k]));
-                    }
-                    add_point(&mut total, &mut sum, g, x);
-                }
-            }
+            [r0, r1, r2] => walk.three(&mut sums, [r0, r1, r2], (lo, hi), imp),
+            ref active => walk.any(&mut sums, active, (lo, hi), imp),
         }
-        (total, sum)
+        sums
+    }
+
+    /// The active rows of the current output.
+    fn active_rows(&self) -> &[ActiveRow] {
+        &self.active[..self.active_len]
     }
 
     /// Aggregation over precomputed rows and their supports; returns the index range outside

@@ -439,6 +439,25 @@ impl Walk<'_> {
         }
     }
 
+    /// Two rows over their supports, in up to three pieces: the one that starts first alone
+    /// up to where the other starts (or it ends), both up to where the first of them ends
+    /// (nothing when they do not overlap), then the one that ends last alone.
+    #[inline(always)]
+    fn pair(
+        &self,
+        sums: &mut (f64, f64),
+        [r0, r1]: [ActiveRow; 2],
+        imp: impl Fn(f64, f64) -> f64 + Copy,
+    ) {
+        let (r0, r1) = if r0.a <= r1.a { (r0, r1) } else { (r1, r0) };
+        let alone = r1.a.min(r0.b);
+        let both = r0.b.min(r1.b).max(r1.a);
+        self.one(sums, r0, (r0.a, alone), imp);
+        self.two(sums, [r0, r1], (r1.a, both), imp);
+        let last = if r1.b >= r0.b { r1 } else { r0 };
+        self.one(sums, last, (both, last.b), imp);
+    }
+
     #[inline(always)]
     fn two(
         &self,
@@ -561,6 +580,40 @@ struct ActiveRow {
     a: usize,
     /// Support end (grid index, exclusive).
     b: usize,
+}
+
+impl ActiveRow {
+    /// The row with its support cut to end by grid index `cut`.
+    fn before(self, cut: usize) -> Self {
+        Self {
+            a: self.a.min(cut),
+            b: self.b.min(cut),
+            ..self
+        }
+    }
+
+    /// The row with its support cut to start at grid index `cut` or later.
+    fn from(self, cut: usize) -> Self {
+        Self {
+            a: self.a.max(cut),
+            b: self.b.max(cut),
+            ..self
+        }
+    }
+}
+
+/// Three rows in the order of their supports' starts.
+fn by_start([mut r0, mut r1, mut r2]: [ActiveRow; 3]) -> [ActiveRow; 3] {
+    if r1.a < r0.a {
+        std::mem::swap(&mut r0, &mut r1);
+    }
+    if r2.a < r1.a {
+        std::mem::swap(&mut r1, &mut r2);
+    }
+    if r1.a < r0.a {
+        std::mem::swap(&mut r0, &mut r1);
+    }
+    [r0, r1, r2]
 }
 
 /// The active list of one output from (row slot, merged strength) pairs: the slots with
@@ -1049,10 +1102,11 @@ impl Scratch {
     /// `g_k = max_s imp(W_s, row_s[k])` over the active rows (unrolled for 1–3 rows;
     /// `imp(W_s, m) ≥ +0` for `W_s > 0` and rows ≥ +0, so the max needs no 0 to start from).
     ///
-    /// Two rows are walked in up to three pieces: where only the first is non-zero, where
-    /// both are, where only the last is. A row outside its support adds `imp(W_s, 0) = +0` to
-    /// a max of values ≥ +0, which changes nothing, and a point where both are 0 adds +0 to
-    /// the sums, so every point keeps its value and the sums their order of terms.
+    /// Two rows are walked in pieces by how many of them are non-zero ([`Walk::pair`]), and
+    /// so are three rows of which the first and the last do not overlap (neighbouring output
+    /// MFs), split where the last starts. A row outside its support adds `imp(W_s, 0) = +0`
+    /// to a max of values ≥ +0, which changes nothing, and a point where every row is 0 adds
+    /// +0 to the sums, so every point keeps its value and the sums their order of terms.
     #[inline(always)]
     fn fused_sums(
         &self,
@@ -1070,18 +1124,19 @@ impl Scratch {
         let mut sums = (0.0, 0.0);
         match *self.active_rows() {
             [r0] => walk.one(&mut sums, r0, (lo, hi), imp),
-            [r0, r1] => {
-                let (r0, r1) = if r0.a <= r1.a { (r0, r1) } else { (r1, r0) };
-                // r0 alone up to where r1 starts (or r0 ends); both up to where the first
-                // ends (empty when they do not overlap); then the one that ends last.
-                let alone = r1.a.min(r0.b);
-                let both = r0.b.min(r1.b).max(r1.a);
-                walk.one(&mut sums, r0, (r0.a, alone), imp);
-                walk.two(&mut sums, [r0, r1], (r1.a, both), imp);
-                let last = if r1.b >= r0.b { r1 } else { r0 };
-                walk.one(&mut sums, last, (both, last.b), imp);
+            [r0, r1] => walk.pair(&mut sums, [r0, r1], imp),
+            [r0, r1, r2] => {
+                let [r0, r1, r2] = by_start([r0, r1, r2]);
+                if r0.b <= r2.a {
+                    // A chain: no point has all three, so before r2 starts only r0 and r1 can
+                    // be non-zero and from there on only r1 and r2.
+                    let cut = r2.a;
+                    walk.pair(&mut sums, [r0.before(cut), r1.before(cut)], imp);
+                    walk.pair(&mut sums, [r1.from(cut), r2], imp);
+                } else {
+                    walk.three(&mut sums, [r0, r1, r2], (lo, hi), imp);
+                }
             }
-            [r0, r1, r2] => walk.three(&mut sums, [r0, r1, r2], (lo, hi), imp),
             ref active => walk.any(&mut sums, active, (lo, hi), imp),
         }
         sums
@@ -1384,6 +1439,81 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The centroid's pieces ([`Walk::pair`], the three-row chain) give the reference path's
+    /// bits for output rows that are disjoint, touch, overlap, nest, start together, and (NOT
+    /// consequents) cover nearly the whole grid, with min and prod implication.
+    #[test]
+    fn centroid_pieces_match_the_reference_path() {
+        let mfs = "NumMFs=5\nMF1='l':'trimf',[0 0.1 0.2]\nMF2='m':'trimf',[0.1 0.2 0.3]\n\
+                   MF3='w':'trapmf',[0 0.05 0.6 0.7]\nMF4='h':'trimf',[0.6 0.7 0.8]\n\
+                   MF5='s':'trimf',[0 0.3 0.9]\n";
+        let input = "Range=[0 1]\nNumMFs=3\nMF1='a':'trimf',[-0.5 0 0.5]\n\
+                     MF2='b':'trimf',[0 0.5 1]\nMF3='c':'trimf',[0.5 1 1.5]\n";
+        // Rule k = 3a + b ANDs MF a of x with MF b of y; output 2 takes NOT of output 1's
+        // consequent, or output 1's own counted down.
+        let model = |imp: &str, cons: &[i32; 9], not: bool| {
+            let rules: String = cons
+                .iter()
+                .enumerate()
+                .map(|(k, &c)| {
+                    let c2 = if not { -c } else { 6 - c };
+                    format!("{} {}, {c} {c2} (1) : 1\n", k / 3 + 1, k % 3 + 1)
+                })
+                .collect();
+            format!(
+                "[System]\nName='p'\nNumInputs=2\nNumOutputs=2\nNumRules=9\nImpMethod='{imp}'\n\
+                 [Input1]\nName='x'\n{input}[Input2]\nName='y'\n{input}\
+                 [Output1]\nName='u'\nRange=[0 1]\n{mfs}[Output2]\nName='v'\nRange=[0 1]\n{mfs}\
+                 [Rules]\n{rules}"
+            )
+        };
+        // Evaluations whose last output had two rows, a three-row chain, three overlapping.
+        let mut seen = [0usize; 3];
+        for imp in ["min", "prod"] {
+            for (shift, not) in (0..5).flat_map(|s| [(s, false), (s, true)]) {
+                // Rule (a, b)'s consequent (p·a + q·b + shift) mod 5: two, three or four
+                // distinct rows for the four rules a point fires.
+                for (p, q) in [(1, 0), (1, 1), (2, 1)] {
+                    let cons: [i32; 9] =
+                        std::array::from_fn(|k| (p * (k / 3) + q * (k % 3) + shift) as i32 % 5 + 1);
+                    let fis = Fis::parse(&model(imp, &cons, not), "p.fis").unwrap();
+                    let mut ev = Evaluator::new(&fis);
+                    assert!(ev.plan.firing.is_some(), "{imp} {cons:?} {not}: no grid");
+                    let mut reference = Evaluator::with_options(
+                        &fis,
+                        EvalOptions {
+                            reference_path: true,
+                            ..Default::default()
+                        },
+                    )
+                    .unwrap();
+                    let (mut y, mut yr) = ([0.0; 2], [0.0; 2]);
+                    for i in 0..=40 {
+                        for k in 0..=40 {
+                            let x = [i as f64 / 40.0, k as f64 / 37.0];
+                            ev.eval(&x, &mut y).unwrap();
+                            reference.eval(&x, &mut yr).unwrap();
+                            assert_eq!(
+                                y.map(f64::to_bits),
+                                yr.map(f64::to_bits),
+                                "{imp} {cons:?} {not} at {x:?}"
+                            );
+                            match *ev.s.active_rows() {
+                                [_, _] => seen[0] += 1,
+                                [r0, r1, r2] => {
+                                    let [r0, _, r2] = by_start([r0, r1, r2]);
+                                    seen[if r0.b <= r2.a { 1 } else { 2 }] += 1;
+                                }
+                                _ => {}
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(seen.iter().all(|&n| n > 1000), "{seen:?}");
     }
 
     /// Models the firing grid does not take keep the dense rule fold: OR rules, a don't-care

@@ -582,26 +582,6 @@ struct ActiveRow {
     b: usize,
 }
 
-impl ActiveRow {
-    /// The row with its support cut to end by grid index `cut`.
-    fn before(self, cut: usize) -> Self {
-        Self {
-            a: self.a.min(cut),
-            b: self.b.min(cut),
-            ..self
-        }
-    }
-
-    /// The row with its support cut to start at grid index `cut` or later.
-    fn from(self, cut: usize) -> Self {
-        Self {
-            a: self.a.max(cut),
-            b: self.b.max(cut),
-            ..self
-        }
-    }
-}
-
 /// Three rows in the order of their supports' starts.
 fn by_start([mut r0, mut r1, mut r2]: [ActiveRow; 3]) -> [ActiveRow; 3] {
     if r1.a < r0.a {
@@ -1102,11 +1082,12 @@ impl Scratch {
     /// `g_k = max_s imp(W_s, row_s[k])` over the active rows (unrolled for 1–3 rows;
     /// `imp(W_s, m) ≥ +0` for `W_s > 0` and rows ≥ +0, so the max needs no 0 to start from).
     ///
-    /// Two rows are walked in pieces by how many of them are non-zero ([`Walk::pair`]), and
+    /// Two rows are walked in pieces by which of them can be non-zero ([`Walk::pair`]), and
     /// so are three rows of which the first and the last do not overlap (neighbouring output
-    /// MFs), split where the last starts. A row outside its support adds `imp(W_s, 0) = +0`
-    /// to a max of values ≥ +0, which changes nothing, and a point where every row is 0 adds
-    /// +0 to the sums, so every point keeps its value and the sums their order of terms.
+    /// MFs), in four pieces. A row left out where it is 0, or walked where it is 0, adds
+    /// `imp(W_s, 0) = +0` to a max of values ≥ +0, which changes nothing, and a point where
+    /// every row is 0 adds +0 to the sums (or is skipped), so every point keeps its value and
+    /// the sums their order of terms.
     #[inline(always)]
     fn fused_sums(
         &self,
@@ -1128,11 +1109,15 @@ impl Scratch {
             [r0, r1, r2] => {
                 let [r0, r1, r2] = by_start([r0, r1, r2]);
                 if r0.b <= r2.a {
-                    // A chain: no point has all three, so before r2 starts only r0 and r1 can
-                    // be non-zero and from there on only r1 and r2.
-                    let cut = r2.a;
-                    walk.pair(&mut sums, [r0.before(cut), r1.before(cut)], imp);
-                    walk.pair(&mut sums, [r1.from(cut), r2], imp);
+                    // A chain (r0 ends before r2 starts): r0 alone up to where r1 starts, r0
+                    // and r1 up to where r2 starts, r1 and r2 up to where the first of them
+                    // ends, then the one that ends last alone.
+                    let both = r1.b.min(r2.b).max(r2.a);
+                    let last = if r2.b >= r1.b { r2 } else { r1 };
+                    walk.one(&mut sums, r0, (r0.a, r1.a), imp);
+                    walk.two(&mut sums, [r0, r1], (r1.a, r2.a), imp);
+                    walk.two(&mut sums, [r1, r2], (r2.a, both), imp);
+                    walk.one(&mut sums, last, (both, last.b.max(both)), imp);
                 } else {
                     walk.three(&mut sums, [r0, r1, r2], (lo, hi), imp);
                 }

@@ -262,6 +262,39 @@ fn the_committed_study_reports_are_their_rerenders() {
     }
 }
 
+/// Every committed study's plots show data: the model test has no conventional mode, and its
+/// plots show active against vented instead (a line and its points per series).
+#[test]
+fn the_committed_study_plots_show_their_reference() {
+    for (name, reference) in [
+        ("paper", "conventional"),
+        ("paper_wind_current", "conventional"),
+        ("model_test", "vented"),
+        ("sensitivity", "conventional"),
+    ] {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../docs/studies")
+            .join(name);
+        for plot in [
+            "reduction_vs_tp.svg",
+            "reduction_vs_h4.svg",
+            "reduction_by_band.svg",
+        ] {
+            let svg = std::fs::read_to_string(dir.join(plot)).unwrap();
+            assert!(
+                svg.contains(&format!("active vs {reference}")),
+                "{name}/{plot}: not titled against {reference}"
+            );
+            assert!(svg.contains("<circle"), "{name}/{plot}: no data points");
+        }
+        let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+        assert!(
+            report.contains(&format!("Active against {reference}, mean reduction")),
+            "{name}: report.md"
+        );
+    }
+}
+
 #[test]
 fn the_committed_paper_reproduction_report_is_its_rerender() {
     let manifest =

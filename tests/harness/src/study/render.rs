@@ -2,9 +2,10 @@
 //! can be re-rendered and checked (`aqwa-harness study-report DIR/study.json --check`).
 //!
 //! Reductions are printed in % (`100 × (1 − active/reference)`, positive = active moves less),
-//! `± ci95` where there are at least two seeds. The plots show the active-vs-conventional
-//! reduction with its 95 % interval as a vertical bar: against Tp (one line per H4%), against
-//! H4% (one line per Tp), and per frequency band against Tp; one column per heading.
+//! `± ci95` where there are at least two seeds. The plots show the reduction of active against
+//! the study's reference ([`plot_comparison`]: conventional, else passive, else vented) with
+//! its 95 % interval as a vertical bar: against Tp (one line per H4%), against H4% (one line
+//! per Tp), and per frequency band against Tp; one column per heading.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -13,7 +14,7 @@ use anyhow::Context;
 use plotters::prelude::*;
 
 use super::REPORT_FILE;
-use super::aggregate::{BANDS, ConditionResult, METRICS, StudyResult};
+use super::aggregate::{BANDS, COMPARISONS, ConditionResult, METRICS, StudyResult};
 use super::stats::Reduction;
 use crate::report::{DOF, DOF_UNIT};
 
@@ -219,18 +220,22 @@ the berth position), `significant` (2 std).\n"
     }
     motions(&mut o, s);
     let _ = writeln!(o, "## Plots\n");
-    if !s.modes.iter().any(|m| m == "conventional") {
-        let _ = writeln!(
-            o,
-            "The plots show active against conventional; this study has no conventional mode, \
-so they are empty.\n"
-        );
+    match plot_comparison(s) {
+        Some((_, reference)) => {
+            let _ = writeln!(
+                o,
+                "Active against {reference}, mean reduction over the moving DOFs with its 95 % \
+interval; one column per heading.\n"
+            );
+        }
+        None => {
+            let _ = writeln!(
+                o,
+                "This study has active without a conventional, passive or vented mode to compare \
+it with, so the plots are empty.\n"
+            );
+        }
     }
-    let _ = writeln!(
-        o,
-        "Active against conventional, mean reduction over the moving DOFs with its 95 % interval; \
-one column per heading.\n"
-    );
     if let Some(v) = s.grid.variants.first() {
         let _ = writeln!(
             o,
@@ -379,16 +384,27 @@ type Pick<'a> = Box<dyn Fn(&ConditionResult) -> Option<&Reduction> + 'a>;
 /// One panel row of a plot: its label and the reduction it shows per condition.
 type RowPick<'a> = (&'a str, Pick<'a>);
 
+/// The comparison the plots show, as its `reduction` key and reference mode: the first of
+/// [`COMPARISONS`] (active against conventional, passive, vented) that the study has.
+fn plot_comparison(s: &StudyResult) -> Option<(&'static str, &'static str)> {
+    COMPARISONS
+        .into_iter()
+        .find(|(key, _, _)| s.conditions.iter().any(|c| c.reduction.contains_key(*key)))
+        .map(|(key, _, reference)| (key, reference))
+}
+
 /// The three plots' SVG text, in [`PLOTS`] order.
 fn plots(s: &StudyResult) -> anyhow::Result<Vec<String>> {
-    fn avc(c: &ConditionResult) -> Option<&super::aggregate::ReductionSet> {
-        c.reduction.get("active_vs_conventional")
+    // Without a comparison the panels stay empty; they are titled as the first one.
+    let (key, reference) = plot_comparison(s).unwrap_or(("active_vs_conventional", "conventional"));
+    fn avc<'c>(c: &'c ConditionResult, key: &str) -> Option<&'c super::aggregate::ReductionSet> {
+        c.reduction.get(key)
     }
     let metric_rows = || -> Vec<RowPick<'_>> {
         ["std", "range", "max_abs"]
             .into_iter()
             .map(|m| {
-                let f: Pick<'_> = Box::new(move |c| avc(c).and_then(|r| r.metric(m)));
+                let f: Pick<'_> = Box::new(move |c| avc(c, key).and_then(|r| r.metric(m)));
                 (m, f)
             })
             .collect()
@@ -396,26 +412,26 @@ fn plots(s: &StudyResult) -> anyhow::Result<Vec<String>> {
     let band_rows: Vec<RowPick<'_>> = BANDS
         .into_iter()
         .map(|b| {
-            let f: Pick<'_> = Box::new(move |c| avc(c).and_then(|r| r.bands.get(b)));
+            let f: Pick<'_> = Box::new(move |c| avc(c, key).and_then(|r| r.bands.get(b)));
             (b, f)
         })
         .collect();
     Ok(vec![
         grid_plot(
             s,
-            "Reduction (%), active vs conventional, against Tp",
+            &format!("Reduction (%), active vs {reference}, against Tp"),
             &metric_rows(),
             Axis::Tp,
         )?,
         grid_plot(
             s,
-            "Reduction (%), active vs conventional, against H4%",
+            &format!("Reduction (%), active vs {reference}, against H4%"),
             &metric_rows(),
             Axis::H4,
         )?,
         grid_plot(
             s,
-            "Band std reduction (%), active vs conventional, against Tp",
+            &format!("Band std reduction (%), active vs {reference}, against Tp"),
             &band_rows,
             Axis::Tp,
         )?,

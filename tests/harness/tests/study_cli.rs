@@ -263,7 +263,8 @@ fn the_committed_study_reports_are_their_rerenders() {
 }
 
 /// Every committed study's plots show data: the model test has no conventional mode, and its
-/// plots show active against vented instead (a line and its points per series).
+/// plots show active against vented instead (a line and its points per series); a study with
+/// variants has a column of panels per variant.
 #[test]
 fn the_committed_study_plots_show_their_reference() {
     for (name, reference) in [
@@ -275,12 +276,29 @@ fn the_committed_study_plots_show_their_reference() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../docs/studies")
             .join(name);
+        let study: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("study.json")).unwrap())
+                .unwrap();
+        let variants: Vec<String> = study["grid"]["variants"]
+            .as_array()
+            .map(|v| {
+                v.iter()
+                    .map(|v| v["name"].as_str().unwrap().to_string())
+                    .collect()
+            })
+            .unwrap_or_default();
         for plot in [
             "reduction_vs_tp.svg",
             "reduction_vs_h4.svg",
             "reduction_by_band.svg",
         ] {
             let svg = std::fs::read_to_string(dir.join(plot)).unwrap();
+            for v in &variants {
+                assert!(
+                    svg.contains(&format!(", {v}, heading")),
+                    "{name}/{plot}: {v}"
+                );
+            }
             assert!(
                 svg.contains(&format!("active vs {reference}")),
                 "{name}/{plot}: not titled against {reference}"

@@ -5,7 +5,7 @@
 //! `± ci95` where there are at least two seeds. The plots show the reduction of active against
 //! the study's reference ([`plot_comparison`]: conventional, else passive, else vented) with
 //! its 95 % interval as a vertical bar: against Tp (one line per H4%), against H4% (one line
-//! per Tp), and per frequency band against Tp; one column per heading.
+//! per Tp), and per frequency band against Tp; one column per variant and heading.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -225,7 +225,12 @@ the berth position), `significant` (2 std).\n"
             let _ = writeln!(
                 o,
                 "Active against {reference}, mean reduction over the moving DOFs with its 95 % \
-interval; one column per heading.\n"
+interval; one column per {}heading.\n",
+                if s.grid.variants.is_empty() {
+                    ""
+                } else {
+                    "variant and "
+                }
             );
         }
         None => {
@@ -235,13 +240,6 @@ interval; one column per heading.\n"
 it with, so the plots are empty.\n"
             );
         }
-    }
-    if let Some(v) = s.grid.variants.first() {
-        let _ = writeln!(
-            o,
-            "The plots show the first variant, `{}`; the tables above compare every variant.\n",
-            v.name
-        );
     }
     for (p, what) in PLOTS
         .iter()
@@ -472,25 +470,33 @@ impl Axis {
     }
 }
 
-/// The conditions the plots show: every one, or in a study with variants those of the first
-/// variant (the tables compare the variants).
-fn plotted(s: &StudyResult) -> Vec<&ConditionResult> {
-    let first = s.conditions.first().and_then(|c| c.variant.as_ref());
-    s.conditions
-        .iter()
-        .filter(|c| c.variant.as_ref() == first)
+/// The plots' columns: one per variant (in the grid's order; one column without variants) and
+/// heading.
+fn panel_columns(s: &StudyResult) -> Vec<(Option<&str>, f64)> {
+    let variants: Vec<Option<&str>> = if s.grid.variants.is_empty() {
+        vec![None]
+    } else {
+        s.grid
+            .variants
+            .iter()
+            .map(|v| Some(v.name.as_str()))
+            .collect()
+    };
+    variants
+        .into_iter()
+        .flat_map(|v| s.grid.heading.iter().map(move |&h| (v, h)))
         .collect()
 }
 
-/// A grid of panels: one row per `rows` entry, one column per heading; in each, one line per
-/// series value with 95 % bars.
+/// A grid of panels: one row per `rows` entry, one column per variant and heading
+/// ([`panel_columns`]); in each, one line per series value with 95 % bars.
 fn grid_plot(
     s: &StudyResult,
     title: &str,
     rows: &[RowPick<'_>],
     axis: Axis,
 ) -> anyhow::Result<String> {
-    let headings = &s.grid.heading;
+    let columns = panel_columns(s);
     let series: Vec<f64> = match axis {
         Axis::Tp => s.grid.h4.clone(),
         Axis::H4 => s.grid.tp.clone(),
@@ -506,10 +512,10 @@ fn grid_plot(
             )
         })
         .collect();
-    let plotted = plotted(s);
+    let plotted = &s.conditions;
     let xs: Vec<f64> = plotted.iter().map(|c| axis.x(c)).collect();
     let (x0, x1) = span(&xs, 0.05);
-    let cols = headings.len().max(1);
+    let cols = columns.len().max(1);
     let (w, h) = (340 * cols as u32 + 40, 230 * rows.len() as u32 + 70);
     let mut svg = String::new();
     {
@@ -525,7 +531,7 @@ fn grid_plot(
         for (r, (row_label, pick)) in rows.iter().enumerate() {
             // One y range per row, 0 included.
             let mut ys = vec![0.0];
-            for c in &plotted {
+            for c in plotted {
                 if let Some(red) = pick(c)
                     && let Some(m) = red.mean
                 {
@@ -534,13 +540,14 @@ fn grid_plot(
                 }
             }
             let (y0, y1) = span(&ys, 0.08);
-            for (k, &heading) in headings.iter().enumerate() {
+            for (k, &(variant, heading)) in columns.iter().enumerate() {
                 let area = &cells[r * cols + k];
+                let caption = match variant {
+                    Some(v) => format!("{row_label}, {v}, heading {heading}°"),
+                    None => format!("{row_label}, heading {heading}°"),
+                };
                 let mut chart = ChartBuilder::on(area)
-                    .caption(
-                        format!("{row_label}, heading {heading}°"),
-                        ("sans-serif", 13),
-                    )
+                    .caption(caption, ("sans-serif", 13))
                     .margin(6)
                     .x_label_area_size(24)
                     .y_label_area_size(44)
@@ -564,7 +571,11 @@ fn grid_plot(
                     let colour = COLOURS[i % COLOURS.len()];
                     let mut pts: Vec<(f64, f64, Option<f64>)> = plotted
                         .iter()
-                        .filter(|c| c.heading == heading && axis.series(c) == sv)
+                        .filter(|c| {
+                            c.variant.as_deref() == variant
+                                && c.heading == heading
+                                && axis.series(c) == sv
+                        })
                         .filter_map(|c| {
                             let red = pick(c)?;
                             Some((axis.x(c), 100.0 * red.mean?, red.ci95.map(|e| 100.0 * e)))

@@ -1311,6 +1311,18 @@ fn extreme_of_maximum(
 mod tests {
     use super::*;
 
+    /// An evaluator of `fis` on the reference path (no precomputation).
+    fn reference_evaluator(fis: &Fis) -> Evaluator {
+        Evaluator::with_options(
+            fis,
+            EvalOptions {
+                reference_path: true,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    }
+
     fn assert_send_static<T: Send + Sync + 'static>() {}
 
     #[test]
@@ -1392,14 +1404,7 @@ mod tests {
                 shared == "3 2",
                 "{shared}"
             );
-            let mut reference = Evaluator::with_options(
-                &fis,
-                EvalOptions {
-                    reference_path: true,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
+            let mut reference = reference_evaluator(&fis);
             let (mut y, mut yr) = ([0.0; 2], [0.0; 2]);
             let mut inputs: Vec<[f64; 2]> = (0..=40)
                 .flat_map(|i| {
@@ -1466,14 +1471,7 @@ mod tests {
                     let fis = Fis::parse(&model(imp, &cons, not), "p.fis").unwrap();
                     let mut ev = Evaluator::new(&fis);
                     assert!(ev.plan.firing.is_some(), "{imp} {cons:?} {not}: no grid");
-                    let mut reference = Evaluator::with_options(
-                        &fis,
-                        EvalOptions {
-                            reference_path: true,
-                            ..Default::default()
-                        },
-                    )
-                    .unwrap();
+                    let mut reference = reference_evaluator(&fis);
                     let (mut y, mut yr) = ([0.0; 2], [0.0; 2]);
                     for i in 0..=40 {
                         for k in 0..=40 {

@@ -420,6 +420,7 @@ impl Walk<'_> {
         &self.rows[r.off + lo..r.off + hi]
     }
 
+    /// One row over the grid points `span`.
     #[inline(always)]
     fn one(
         &self,
@@ -458,6 +459,7 @@ impl Walk<'_> {
         self.one(sums, last, (both, last.b), imp);
     }
 
+    /// Two rows over the grid points `span`.
     #[inline(always)]
     fn two(
         &self,
@@ -482,6 +484,7 @@ impl Walk<'_> {
         }
     }
 
+    /// Three rows over the grid points `span`.
     #[inline(always)]
     fn three(
         &self,

@@ -3,7 +3,7 @@
 //!
 //! Reductions are printed in % (`100 × (1 − active/reference)`, positive = active moves less),
 //! `± ci95` where there are at least two seeds. The plots show the reduction of active against
-//! the study's reference ([`plot_comparison`]: conventional, else passive, else vented) with
+//! the study's reference (`plot_comparison`: conventional, else passive, else vented) with
 //! its 95 % interval as a vertical bar: against Tp (one line per H4%), against H4% (one line
 //! per Tp), and per frequency band against Tp; one column per variant and heading.
 

@@ -459,6 +459,24 @@ impl Walk<'_> {
         self.one(sums, last, (both, last.b), imp);
     }
 
+    /// Three rows of a chain ([`as_chain`]), in four pieces: the first alone up to where the
+    /// second starts, the first and second up to where the third starts, the second and third
+    /// up to where the first of them ends, then the one that ends last alone.
+    #[inline(always)]
+    fn chain(
+        &self,
+        sums: &mut (f64, f64),
+        [r0, r1, r2]: [ActiveRow; 3],
+        imp: impl Fn(f64, f64) -> f64 + Copy,
+    ) {
+        let both = r1.b.min(r2.b).max(r2.a);
+        let last = if r2.b >= r1.b { r2 } else { r1 };
+        self.one(sums, r0, (r0.a, r1.a), imp);
+        self.two(sums, [r0, r1], (r1.a, r2.a), imp);
+        self.two(sums, [r1, r2], (r2.a, both), imp);
+        self.one(sums, last, (both, last.b.max(both)), imp);
+    }
+
     /// Two rows over the grid points `span`.
     #[inline(always)]
     fn two(
@@ -583,6 +601,13 @@ struct ActiveRow {
     a: usize,
     /// Support end (grid index, exclusive).
     b: usize,
+}
+
+/// Three rows in the order of their supports' starts, when the first ends before the last
+/// starts (neighbouring output MFs: no point has all three non-zero); `None` otherwise.
+fn as_chain(rows: [ActiveRow; 3]) -> Option<[ActiveRow; 3]> {
+    let [r0, r1, r2] = by_start(rows);
+    (r0.b <= r2.a).then_some([r0, r1, r2])
 }
 
 /// Three rows in the order of their supports' starts.
@@ -1086,8 +1111,7 @@ impl Scratch {
     /// `imp(W_s, m) ≥ +0` for `W_s > 0` and rows ≥ +0, so the max needs no 0 to start from).
     ///
     /// Two rows are walked in pieces by which of them can be non-zero ([`Walk::pair`]), and
-    /// so are three rows of which the first and the last do not overlap (neighbouring output
-    /// MFs), in four pieces. A row left out where it is 0, or walked where it is 0, adds
+    /// so are three rows of which the first and the last do not overlap ([`Walk::chain`]). A row left out where it is 0, or walked where it is 0, adds
     /// `imp(W_s, 0) = +0` to a max of values ≥ +0, which changes nothing, and a point where
     /// every row is 0 adds +0 to the sums (or is skipped), so every point keeps its value and
     /// the sums their order of terms.
@@ -1109,22 +1133,10 @@ impl Scratch {
         match *self.active_rows() {
             [r0] => walk.one(&mut sums, r0, (lo, hi), imp),
             [r0, r1] => walk.pair(&mut sums, [r0, r1], imp),
-            [r0, r1, r2] => {
-                let [r0, r1, r2] = by_start([r0, r1, r2]);
-                if r0.b <= r2.a {
-                    // A chain (r0 ends before r2 starts): r0 alone up to where r1 starts, r0
-                    // and r1 up to where r2 starts, r1 and r2 up to where the first of them
-                    // ends, then the one that ends last alone.
-                    let both = r1.b.min(r2.b).max(r2.a);
-                    let last = if r2.b >= r1.b { r2 } else { r1 };
-                    walk.one(&mut sums, r0, (r0.a, r1.a), imp);
-                    walk.two(&mut sums, [r0, r1], (r1.a, r2.a), imp);
-                    walk.two(&mut sums, [r1, r2], (r2.a, both), imp);
-                    walk.one(&mut sums, last, (both, last.b.max(both)), imp);
-                } else {
-                    walk.three(&mut sums, [r0, r1, r2], (lo, hi), imp);
-                }
-            }
+            [r0, r1, r2] => match as_chain([r0, r1, r2]) {
+                Some(chain) => walk.chain(&mut sums, chain, imp),
+                None => walk.three(&mut sums, [r0, r1, r2], (lo, hi), imp),
+            },
             ref active => walk.any(&mut sums, active, (lo, hi), imp),
         }
         sums
@@ -1434,7 +1446,7 @@ mod tests {
         }
     }
 
-    /// The centroid's pieces ([`Walk::pair`], the three-row chain) give the reference path's
+    /// The centroid's pieces ([`Walk::pair`], [`Walk::chain`]) give the reference path's
     /// bits for output rows that are disjoint, touch, overlap, nest, start together, and (NOT
     /// consequents) cover nearly the whole grid, with min and prod implication.
     #[test]
@@ -1488,10 +1500,10 @@ mod tests {
                             );
                             match *ev.s.active_rows() {
                                 [_, _] => seen[0] += 1,
-                                [r0, r1, r2] => {
-                                    let [r0, _, r2] = by_start([r0, r1, r2]);
-                                    seen[if r0.b <= r2.a { 1 } else { 2 }] += 1;
+                                [r0, r1, r2] if as_chain([r0, r1, r2]).is_some() => {
+                                    seen[1] += 1;
                                 }
+                                [_, _, _] => seen[2] += 1,
                                 _ => {}
                             }
                         }

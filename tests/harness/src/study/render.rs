@@ -393,11 +393,12 @@ fn plot_comparison(s: &StudyResult) -> Option<(&'static str, &'static str)> {
 
 /// The three plots' SVG text, in [`PLOTS`] order.
 fn plots(s: &StudyResult) -> anyhow::Result<Vec<String>> {
-    // Without a comparison the panels stay empty; they are titled as the first one.
-    let (key, reference) = plot_comparison(s).unwrap_or(("active_vs_conventional", "conventional"));
     fn avc<'c>(c: &'c ConditionResult, key: &str) -> Option<&'c super::aggregate::ReductionSet> {
         c.reduction.get(key)
     }
+    // Without a comparison the panels stay empty; they are titled as the first one.
+    let (key, _, reference) = COMPARISONS[0];
+    let (key, reference) = plot_comparison(s).unwrap_or((key, reference));
     let metric_rows = || -> Vec<RowPick<'_>> {
         ["std", "range", "max_abs"]
             .into_iter()

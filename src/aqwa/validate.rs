@@ -7,7 +7,7 @@
 //! the IUFC/RUFC overrides ([`overrides::apply`], applied entry by entry so that each bad
 //! entry is reported with its deck record), and finally a **MODE 0 dry run**: the [`Run`] state
 //! machine both front-ends use, called with the NSTRUC, COGs, IUFC/RUFC and time step of the
-//! deck, writing its logs into a temporary folder that is deleted afterwards.
+//! deck (or the IUFC/RUFC given in [`Options::controls`]), writing its logs into a temporary folder that is deleted afterwards.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -36,6 +36,35 @@ pub struct Options {
     /// working directory (the deck's folder stands for it when a deck is given) and the
     /// library's folder.
     pub search: ConfigSearch,
+    /// The IUFC/RUFC a host sends in MODE 0 when no deck gives them (a deck's take their
+    /// place); `None` = all 0, as AQWA sends for a deck without IUFC/RUFC.
+    pub controls: Option<Controls>,
+}
+
+/// MODE 0's control parameters: the 100 `I_CONTROL` (IUFC) and 100 `R_CONTROL` (RUFC).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Controls {
+    /// `I_CONTROL(1…100)`.
+    pub i_control: [i32; 100],
+    /// `R_CONTROL(1…100)`.
+    pub r_control: [f32; 100],
+}
+
+impl Controls {
+    /// The parameters of the run: the deck's, else `given`, else all 0.
+    fn of_run(deck: Option<&Deck>, given: Option<&Controls>) -> Self {
+        match (deck, given) {
+            (Some(d), _) => Self {
+                i_control: d.i_control,
+                r_control: d.r_control,
+            },
+            (None, Some(c)) => *c,
+            (None, None) => Self {
+                i_control: [0; 100],
+                r_control: [0.0; 100],
+            },
+        }
+    }
 }
 
 /// The outcome: the report to print and its counts.
@@ -266,9 +295,12 @@ fn apply_overrides(
     r: &mut Report,
     loaded: &LoadedConfig,
     deck: Option<&Deck>,
+    controls: &Controls,
 ) -> Option<LoadedConfig> {
-    let (i_control, r_control) =
-        deck.map_or(([0; 100], [0.0f32; 100]), |d| (d.i_control, d.r_control));
+    let Controls {
+        i_control,
+        r_control,
+    } = *controls;
     let r64 = r_control.map(f64::from);
     let place = |array: &str, index: usize| -> String {
         let origin = deck.and_then(|d| {
@@ -535,6 +567,7 @@ fn dry_run(
     nstruc: usize,
     cogs: &[Option<[f64; 3]>],
     deck: Option<&Deck>,
+    controls: &Controls,
 ) {
     let scratch = match scratch_dir() {
         Ok(d) => d,
@@ -561,8 +594,6 @@ fn dry_run(
         position[6 * s..6 * s + 3].copy_from_slice(&cog[3 * s..3 * s + 3]);
     }
     let velocity = vec![0.0f32; 6 * nstruc];
-    let (i_control, r_control) =
-        deck.map_or(([0; 100], [0.0f32; 100]), |d| (d.i_control, d.r_control));
     let (t0, dt) = deck
         .and_then(|d| d.time)
         .map_or((0.0, DEFAULT_TIMESTEP), |(_, dt, t0, _)| (t0, dt));
@@ -571,8 +602,8 @@ fn dry_run(
     #[allow(clippy::cast_possible_truncation)]
     let mut args = CallArgs {
         mode: Some(0),
-        i_control: Some(&i_control),
-        r_control: Some(&r_control),
+        i_control: Some(&controls.i_control),
+        r_control: Some(&controls.r_control),
         nstruc: Some(i32::try_from(nstruc).unwrap_or(i32::MAX)),
         time: Some(t0 as f32),
         timestep: Some(dt as f32),
@@ -715,7 +746,8 @@ pub fn validate(opts: &Options) -> Report {
             None
         }
     };
-    let effective = apply_overrides(&mut r, &loaded, deck.as_ref());
+    let controls = Controls::of_run(deck.as_ref(), opts.controls.as_ref());
+    let effective = apply_overrides(&mut r, &loaded, deck.as_ref(), &controls);
     let shown = effective.as_ref().unwrap_or(&loaded);
     let highest = shown
         .config
@@ -777,7 +809,7 @@ pub fn validate(opts: &Options) -> Report {
         report_logs(&mut r, shown, search.working_dir.as_deref());
     }
     if config_ok && effective.is_some() {
-        dry_run(&mut r, &path, nstruc, &cogs, deck.as_ref());
+        dry_run(&mut r, &path, nstruc, &cogs, deck.as_ref(), &controls);
     } else {
         r.line("MODE 0 dry run: not run (fix the problems above first)");
     }

@@ -87,6 +87,7 @@ fn validate(a: ValidateArgs) -> ExitCode {
         dat: a.dat,
         structures: a.structure.and_then(|n| usize::try_from(n).ok()),
         search: ConfigSearch::from_process(library_dir),
+        controls: None,
     };
     let report = user_force64::aqwa::validate::validate(&options);
     print!("{}", report.text);

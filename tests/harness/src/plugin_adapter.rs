@@ -25,6 +25,7 @@ pub use crate::report::plugin_log::{
     FALLBACK_LOG, collect_from, discard_from, fis_files, last_error, log_length, log_location,
     newest_events_log, platform_summaries,
 };
+pub use user_force64::aqwa::validate::Controls;
 pub use user_force64::mooring::config::{CONFIG_ENV, LOG_DIR_ENV};
 
 /// 0-based index of I_CONTROL(2), our plugin's per-step CSV decimation (plugin README,
@@ -54,6 +55,15 @@ pub fn i_control(user: &[i32], log_decimation: Option<u32>) -> [i32; crate::host
         ic[IC_LOG_DECIMATION] = i32::try_from(d).unwrap_or(i32::MAX);
     }
     ic
+}
+
+/// The R_CONTROL a plugin mode sends: the case's `plugin.r_control`, the rest 0.
+pub fn r_control(user: &[f32]) -> [f32; crate::host::CONTROL_LEN] {
+    let mut rc = [0.0f32; crate::host::CONTROL_LEN];
+    for (d, s) in rc.iter_mut().zip(user) {
+        *d = *s;
+    }
+    rc
 }
 
 /// The environment of one plugin run: our plugin reads its configuration from `config` and
@@ -106,8 +116,14 @@ impl std::error::Error for Invalid {}
 /// The checks of `fuzzymoor validate` (the plugin library's own code,
 /// `user_force64::aqwa::validate`) on `config` as our plugin at `library` will find it in a run
 /// of the harness: through [`CONFIG_ENV`], logging into `log_dir`, one structure (NSTRUC = 1),
-/// no deck. They include a MODE 0 dry run whose logs go into a temporary folder that is removed.
-pub fn validate(config: &Path, log_dir: &Path, library: &Path) -> Result<Validation, Invalid> {
+/// no deck, the run's IUFC/RUFC `controls` ([`i_control`], [`r_control`]). They include a MODE 0
+/// dry run whose logs go into a temporary folder that is removed.
+pub fn validate(
+    config: &Path,
+    log_dir: &Path,
+    library: &Path,
+    controls: &Controls,
+) -> Result<Validation, Invalid> {
     let opts = Options {
         config: None,
         dat: None,
@@ -120,6 +136,7 @@ pub fn validate(config: &Path, log_dir: &Path, library: &Path) -> Result<Validat
             library_dir: library.parent().map(Path::to_path_buf),
             log_dir: Some(log_dir.to_path_buf()),
         },
+        controls: Some(*controls),
     };
     let report = plugin_validate::validate(&opts);
     if report.errors.is_empty() {

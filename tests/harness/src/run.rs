@@ -477,9 +477,7 @@ pub fn run_mode_in(
         let (config, ic) = plugin_config(case, mode)?;
         let mut host = PluginHost::open(lib)?;
         host.i_control = ic;
-        for (d, s) in host.r_control.iter_mut().zip(&case.plugin.r_control) {
-            *d = *s;
-        }
+        host.r_control = plugin_adapter::r_control(&case.plugin.r_control);
         // Our plugin writes its logs where `FUZZYMOOR_LOG_DIR` says (it overrides the
         // configuration's `log.dir`, root src/mooring/config.rs): the run's output folder, or a
         // per-process temporary folder when no files are kept, never the configuration's folder
@@ -562,18 +560,22 @@ fn run_at_berth(
 
 /// Before any mode runs: the checks of `fuzzymoor validate` on the configuration of every plugin
 /// mode of `case` (ours only: a mode without a configuration is somebody else's library), as the
-/// plugin at `plugin` will find it. Warnings are printed on stderr; problems stop the run with
+/// plugin at `plugin` will find it, with the IUFC/RUFC the mode will send. Warnings are printed on stderr; problems stop the run with
 /// every message ([`plugin_adapter::Invalid`]). `log_dir` is the plugin's log folder of the run.
 pub fn validate_configs(case: &Case, plugin: &Path, log_dir: &Path) -> anyhow::Result<()> {
     let mut seen: Vec<PathBuf> = Vec::new();
     for &mode in case.modes.iter().filter(|m| m.uses_plugin()) {
-        let (Some(config), _) = plugin_config(case, mode)? else {
+        let (Some(config), i_control) = plugin_config(case, mode)? else {
             continue;
         };
         if seen.contains(&config) {
             continue;
         }
-        let v = plugin_adapter::validate(&config, log_dir, plugin)?;
+        let controls = plugin_adapter::Controls {
+            i_control,
+            r_control: plugin_adapter::r_control(&case.plugin.r_control),
+        };
+        let v = plugin_adapter::validate(&config, log_dir, plugin, &controls)?;
         for w in &v.warnings {
             eprintln!(
                 "warning: {} (mode {mode}, fuzzymoor validate): {w}",

@@ -84,6 +84,31 @@ fn an_invalid_configuration_stops_the_run_with_every_problem() {
 }
 
 #[test]
+fn the_cases_iufc_and_rufc_are_checked_before_the_first_mode() {
+    // The shipped berth is valid; the case's IUFC/RUFC are not: I_CONTROL(1) names no
+    // controller mode and R_CONTROL(2) is a damp level above 1.
+    let cfg = berth("controls", "berth.json", |_| {});
+    let mut case = active_case(&cfg);
+    case.plugin.i_control = vec![7];
+    case.plugin.r_control = vec![0.0, 2.0];
+    let e = run_case(&case, &short(vec![Mode::Free, Mode::Active]))
+        .err()
+        .expect("refused");
+    let invalid = e
+        .downcast_ref::<Invalid>()
+        .unwrap_or_else(|| panic!("not a validation error: {e:#}"));
+    let all = invalid.problems.join("\n");
+    assert!(all.contains("I_CONTROL(1)"), "{all}");
+    assert!(all.contains("R_CONTROL(2)"), "{all}");
+    // Valid overrides pass the same check and run: the constant controller at its levels.
+    case.plugin.i_control = vec![2];
+    case.plugin.r_control = vec![0.0, 0.5, 0.5];
+    let r = run_case(&case, &short(vec![Mode::Active])).expect("runs");
+    assert_eq!(r.records[0][0].time.len(), (1.0 / case.dt).round() as usize);
+    let _ = std::fs::remove_dir_all(cfg.parent().unwrap());
+}
+
+#[test]
 fn warnings_only_let_the_run_go_on() {
     // A constant controller whose (unused) .fis is missing: `fuzzymoor validate` warns only.
     let cfg = berth("warn", "warn.json", |v| {
@@ -97,6 +122,10 @@ fn warnings_only_let_the_run_go_on() {
         &cfg,
         cfg.parent().unwrap(),
         &aqwa_harness::locate::default_plugin().unwrap(),
+        &aqwa_harness::plugin_adapter::Controls {
+            i_control: [0; 100],
+            r_control: [0.0; 100],
+        },
     )
     .expect("valid with warnings");
     assert!(

@@ -7,7 +7,8 @@
 //! the IUFC/RUFC overrides ([`overrides::apply`], applied entry by entry so that each bad
 //! entry is reported with its deck record), and finally a **MODE 0 dry run**: the [`Run`] state
 //! machine both front-ends use, called with the NSTRUC, COGs, IUFC/RUFC and time step of the
-//! deck (or the IUFC/RUFC given in [`Options::controls`]), writing its logs into a temporary folder that is deleted afterwards.
+//! deck (or the IUFC/RUFC given in [`Options::controls`]), writing its logs into a temporary
+//! folder that is deleted afterwards.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -560,8 +560,9 @@ fn run_at_berth(
 
 /// Before any mode runs: the checks of `fuzzymoor validate` on the configuration of every plugin
 /// mode of `case` (ours only: a mode without a configuration is somebody else's library), as the
-/// plugin at `plugin` will find it, with the IUFC/RUFC the mode will send. Warnings are printed on stderr; problems stop the run with
-/// every message ([`plugin_adapter::Invalid`]). `log_dir` is the plugin's log folder of the run.
+/// plugin at `plugin` will find it, with the IUFC/RUFC the mode will send. Warnings are printed
+/// on stderr; problems stop the run with every message ([`plugin_adapter::Invalid`]). `log_dir`
+/// is the plugin's log folder of the run.
 pub fn validate_configs(case: &Case, plugin: &Path, log_dir: &Path) -> anyhow::Result<()> {
     let mut seen: Vec<PathBuf> = Vec::new();
     for &mode in case.modes.iter().filter(|m| m.uses_plugin()) {

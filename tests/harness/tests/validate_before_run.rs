@@ -1,5 +1,5 @@
-//! The harness runs `fuzzymoor validate`'s checks on every plugin configuration before the first
-//! mode: an invalid configuration stops the run with every problem, before any simulation; a
+//! The harness runs `fuzzymoor validate`'s checks on every plugin configuration, with the case's
+//! IUFC/RUFC, before the first mode: an invalid configuration stops the run with every problem, before any simulation; a
 //! configuration with warnings only runs; the command line prints the messages and exits 1.
 
 use std::path::{Path, PathBuf};
@@ -100,7 +100,7 @@ fn the_cases_iufc_and_rufc_are_checked_before_the_first_mode() {
     let all = invalid.problems.join("\n");
     assert!(all.contains("I_CONTROL(1)"), "{all}");
     assert!(all.contains("R_CONTROL(2)"), "{all}");
-    // Valid overrides pass the same check and run: the constant controller at its levels.
+    // Valid overrides (the constant controller at levels 0.5) pass the same check and run.
     case.plugin.i_control = vec![2];
     case.plugin.r_control = vec![0.0, 0.5, 0.5];
     let r = run_case(&case, &short(vec![Mode::Active])).expect("runs");

@@ -1,6 +1,7 @@
 //! The harness runs `fuzzymoor validate`'s checks on every plugin configuration, with the case's
-//! IUFC/RUFC, before the first mode: an invalid configuration stops the run with every problem, before any simulation; a
-//! configuration with warnings only runs; the command line prints the messages and exits 1.
+//! IUFC/RUFC, before the first mode: an invalid configuration stops the run with every problem,
+//! before any simulation; a configuration with warnings only runs; the command line prints the
+//! messages and exits 1.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

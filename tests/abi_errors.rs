@@ -172,6 +172,18 @@ fn nstruc_out_of_range() {
 }
 
 #[test]
+fn a_missing_fallback_log_folder_is_created() {
+    let _g = serial();
+    let d = temp_dir("errors-fallback-folder").join("not").join("yet");
+    assert!(!d.exists());
+    set_env("FUZZYMOOR_LOG_DIR", &d);
+    finish(); // whatever state: back to uninitialised
+    let mut c = Call::new(1, &COGS);
+    assert_eq!(c.run(), 304);
+    assert!(fallback_last(&d).contains("ERROR E304: MODE 1 called before MODE 0"));
+}
+
+#[test]
 fn mode1_before_mode0_unknown_mode_and_mode99_benign() {
     let _g = serial();
     let fb = log_dir("errors-order");

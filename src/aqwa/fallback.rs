@@ -10,12 +10,15 @@ use crate::mooring::log::{write_one_line, write_stamp};
 
 /// Appends one line to the fallback log used when no run log is open (MODE 0 failed before
 /// the log could be opened, MODE 1 before MODE 0): `$FUZZYMOOR_LOG_DIR/fuzzymoor-fallback.log`,
-/// else `fuzzymoor-fallback.log` in the working directory. Failures are ignored (there is
-/// nowhere left to report them; ERRORFLAG still carries the code). Returns the path written.
+/// else `fuzzymoor-fallback.log` in the working directory; a missing `$FUZZYMOOR_LOG_DIR` is
+/// created, as the run logs' folder is. Failures are ignored (there is nowhere left to report
+/// them; ERRORFLAG still carries the code). Returns the path written.
 pub fn fallback_line(time: f64, level: &str, message: std::fmt::Arguments<'_>) -> Option<PathBuf> {
     let dir = std::env::var_os(LOG_DIR_ENV)
         .filter(|v| !v.is_empty())
         .map_or_else(|| PathBuf::from("."), PathBuf::from);
+    // A folder that does not exist yet would lose the line (the run logs create theirs).
+    let _ = std::fs::create_dir_all(&dir);
     let path = dir.join(FALLBACK_FILE_NAME);
     let mut f = append_no_follow(&path).ok()?;
     let mut line = Vec::with_capacity(256);

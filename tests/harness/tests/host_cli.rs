@@ -230,11 +230,10 @@ fn a_closed_stdout_is_not_a_panic() {
     assert!(out.join("summary.json").is_file());
 }
 
-/// The plugin's own cause line (here from its fallback log: MODE 0 fails before the run log is
-/// open) is printed with the error number. The cause is an I_CONTROL override out of range: the
-/// configuration itself is valid, so the harness's checks before the run let it through and the
-/// plugin's MODE 0 refuses it (a broken configuration is stopped earlier:
-/// tests/validate_before_run.rs).
+/// The plugin's own cause of an error is printed with it. An I_CONTROL override out of range
+/// in a valid configuration is stopped by the checks before the run, which name the entry and
+/// the ERRORFLAG MODE 0 would return (the plugin's MODE 0 cause from its fallback log, when the
+/// checks are not run: tests/host_plugin.rs). At MODE 1 the cause comes from the run's event log.
 #[test]
 fn a_plugin_error_prints_the_plugins_own_cause() {
     let dir = tmp("cause");
@@ -269,15 +268,17 @@ fn a_plugin_error_prints_the_plugins_own_cause() {
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("USER_FORCE DLL ERROR NUMBER"), "{err}");
-    let cause = err
+    assert!(err.contains("MODE 0 would fail"), "{err}");
+    let line = err
         .lines()
-        .find(|l| l.contains("cause, from the plugin's log"))
-        .unwrap_or_else(|| panic!("no cause line: {err}"));
+        .find(|l| l.contains("I_CONTROL(1)"))
+        .unwrap_or_else(|| panic!("no I_CONTROL(1) line: {err}"));
     assert!(
-        cause.contains("ERROR E105") && cause.contains("I_CONTROL(1)"),
-        "{cause}"
+        line.contains("= 9") && line.contains("ERRORFLAG 105"),
+        "{line}"
     );
+    // Stopped before any mode: the plugin never ran a MODE 1.
+    assert!(!err.contains("USER_FORCE DLL ERROR NUMBER"), "{err}");
 
     // At MODE 1 the cause comes from the run's event log (the plugin's panic self-test,
     // I_CONTROL(100) = 999).

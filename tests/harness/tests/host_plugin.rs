@@ -283,7 +283,9 @@ fn repeated_and_out_of_order_stage2_calls_are_idempotent() {
 }
 
 /// ERRORFLAG from the real plugin stops the run with its number, as AQWA does: a bad IUFC/RUFC
-/// override at MODE 0, and the plugin's panic self-test (I_CONTROL(100) = 999 → code 900) at MODE 1.
+/// override at MODE 0 (with the plugin's own cause from its fallback log: `run_mode` runs no
+/// checks before the mode), and the plugin's panic self-test (I_CONTROL(100) = 999 → code 900) at
+/// MODE 1.
 #[test]
 fn plugin_error_numbers_stop_the_run() {
     let m = model();
@@ -308,6 +310,15 @@ fn plugin_error_numbers_stop_the_run() {
     assert!(
         matches!(host, aqwa_harness::host::HostError::Plugin { mode: 0, number, .. } if (101..=199).contains(number)),
         "{e:#}"
+    );
+    let msg = format!("{e:#}");
+    let cause = msg
+        .lines()
+        .find(|l| l.contains("cause, from the plugin's log"))
+        .unwrap_or_else(|| panic!("no cause line: {msg}"));
+    assert!(
+        cause.contains("ERROR E1") && cause.contains("R_CONTROL(2)"),
+        "{cause}"
     );
     case.plugin.r_control.clear();
     case.plugin.i_control = vec![0; 100];

@@ -393,9 +393,6 @@ fn plot_comparison(s: &StudyResult) -> Option<(&'static str, &'static str)> {
 
 /// The three plots' SVG text, in [`PLOTS`] order.
 fn plots(s: &StudyResult) -> anyhow::Result<Vec<String>> {
-    fn avc<'c>(c: &'c ConditionResult, key: &str) -> Option<&'c super::aggregate::ReductionSet> {
-        c.reduction.get(key)
-    }
     // Without a comparison the panels stay empty; they are titled as the first one.
     let (key, _, reference) = COMPARISONS[0];
     let (key, reference) = plot_comparison(s).unwrap_or((key, reference));
@@ -403,7 +400,7 @@ fn plots(s: &StudyResult) -> anyhow::Result<Vec<String>> {
         ["std", "range", "max_abs"]
             .into_iter()
             .map(|m| {
-                let f: Pick<'_> = Box::new(move |c| avc(c, key).and_then(|r| r.metric(m)));
+                let f: Pick<'_> = Box::new(move |c| c.reduction.get(key).and_then(|r| r.metric(m)));
                 (m, f)
             })
             .collect()
@@ -411,7 +408,7 @@ fn plots(s: &StudyResult) -> anyhow::Result<Vec<String>> {
     let band_rows: Vec<RowPick<'_>> = BANDS
         .into_iter()
         .map(|b| {
-            let f: Pick<'_> = Box::new(move |c| avc(c, key).and_then(|r| r.bands.get(b)));
+            let f: Pick<'_> = Box::new(move |c| c.reduction.get(key).and_then(|r| r.bands.get(b)));
             (b, f)
         })
         .collect();

@@ -47,10 +47,7 @@ pub fn log_dir(out: Option<&Path>) -> PathBuf {
 /// The I_CONTROL a plugin mode sends: the case's `plugin.i_control` (the rest 0) with
 /// `log_decimation`, when given, in I_CONTROL(2).
 pub fn i_control(user: &[i32], log_decimation: Option<u32>) -> [i32; crate::host::CONTROL_LEN] {
-    let mut ic = [0i32; crate::host::CONTROL_LEN];
-    for (d, s) in ic.iter_mut().zip(user) {
-        *d = *s;
-    }
+    let mut ic = control_array(user);
     if let Some(d) = log_decimation {
         ic[IC_LOG_DECIMATION] = i32::try_from(d).unwrap_or(i32::MAX);
     }
@@ -59,11 +56,17 @@ pub fn i_control(user: &[i32], log_decimation: Option<u32>) -> [i32; crate::host
 
 /// The R_CONTROL a plugin mode sends: the case's `plugin.r_control`, the rest 0.
 pub fn r_control(user: &[f32]) -> [f32; crate::host::CONTROL_LEN] {
-    let mut rc = [0.0f32; crate::host::CONTROL_LEN];
-    for (d, s) in rc.iter_mut().zip(user) {
+    control_array(user)
+}
+
+/// A case's control values (at most [`crate::host::CONTROL_LEN`], validated by
+/// `Case::validate`) as the full array a host sends, the rest 0.
+fn control_array<T: Copy + Default>(user: &[T]) -> [T; crate::host::CONTROL_LEN] {
+    let mut a = [T::default(); crate::host::CONTROL_LEN];
+    for (d, s) in a.iter_mut().zip(user) {
         *d = *s;
     }
-    rc
+    a
 }
 
 /// The environment of one plugin run: our plugin reads its configuration from `config` and
